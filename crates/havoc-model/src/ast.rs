@@ -1,0 +1,303 @@
+//! The syntax tree of the model language, as written (names unresolved, values
+//! with their units, every piece with its location).
+
+use crate::span::{Name, SrcSpan};
+
+/// One parsed source: imports and models, in order.
+#[derive(Clone, Debug, Default)]
+pub struct SourceFile {
+    /// `import "other.havoc";` lines.
+    pub imports: Vec<Import>,
+    /// The models defined in this source, in order.
+    pub models: Vec<ModelDecl>,
+}
+
+/// `import "path";` — makes another file's models available to `extends`.
+#[derive(Clone, Debug)]
+pub struct Import {
+    /// The path as written, relative to the importing file's folder.
+    pub path: String,
+    /// Where the path was written.
+    pub span: SrcSpan,
+}
+
+/// `model NAME [extends PARENT] { ... }`.
+#[derive(Clone, Debug)]
+pub struct ModelDecl {
+    /// The doc comment (`/// ...` lines) above the model.
+    pub doc: String,
+    /// The model's name.
+    pub name: Name,
+    /// The model it builds on.
+    pub extends: Option<Name>,
+    /// Its statements in order.
+    pub stmts: Vec<Stmt>,
+}
+
+/// A statement inside a model.
+#[derive(Clone, Debug)]
+pub enum Stmt {
+    /// `param NAME: KIND = VALUE [in LO..=HI] [fixed];`
+    Param(ParamDecl),
+    /// `input NAME[: x];`
+    Input(InputDecl),
+    /// `mass NAME[: AXIS] = VALUE;`
+    Mass(MassDecl),
+    /// `node NAME[: AXIS][, NAME[: AXIS]]...;`
+    Node(Vec<NodeDecl>),
+    /// `body NAME[(X, Y, ROT)] { ... }`
+    Body(BodyDecl),
+    /// `link`, `spring`, `damper` or `torsion`.
+    Element(ElementDecl),
+    /// `preload NAME: POINT = FORCE along DIR, ...;`
+    Preload(PreloadDecl),
+    /// `output NAME = MOTION / INPUT;`
+    Output(OutputDecl),
+    /// `without NAME, ...;`
+    Without(Vec<Name>),
+}
+
+/// A parameter declaration.
+#[derive(Clone, Debug)]
+pub struct ParamDecl {
+    /// Its name.
+    pub name: Name,
+    /// Its quantity kind (`stiffness`, `angle`, ...).
+    pub kind: Name,
+    /// Its default value.
+    pub default: Value,
+    /// Its allowed range, inclusive.
+    pub range: Option<(Value, Value)>,
+    /// Whether it is fixed (folded into constants by the compiler, not settable).
+    pub fixed: bool,
+}
+
+/// The excitation input: a prescribed motion.
+#[derive(Clone, Debug)]
+pub struct InputDecl {
+    /// Its name (`handle`).
+    pub name: Name,
+    /// The axis it moves along.
+    pub axis: Option<Name>,
+}
+
+/// A point mass moving along one axis.
+#[derive(Clone, Debug)]
+pub struct MassDecl {
+    /// Its name, which is also its DOF's name.
+    pub name: Name,
+    /// `x` (default) or `y`.
+    pub axis: Option<Name>,
+    /// Its mass.
+    pub value: Value,
+}
+
+/// A massless junction node.
+#[derive(Clone, Debug)]
+pub struct NodeDecl {
+    /// Its name, which is also its DOF's name.
+    pub name: Name,
+    /// `x` (default) or `y`.
+    pub axis: Option<Name>,
+}
+
+/// A planar rigid body.
+#[derive(Clone, Debug)]
+pub struct BodyDecl {
+    /// Its name.
+    pub name: Name,
+    /// Names of its x, y and rotation DOFs, if given (`body arm(ux, uy, th)`).
+    pub dof_names: Option<[Name; 3]>,
+    /// Its properties.
+    pub props: Vec<BodyProp>,
+    /// The whole declaration's span.
+    pub span: SrcSpan,
+}
+
+/// A property inside `body { ... }`.
+#[derive(Clone, Debug)]
+pub enum BodyProp {
+    /// `mass = VALUE;`
+    Mass(Name, Value),
+    /// `inertia = VALUE;` (about the centre of mass)
+    Inertia(Name, Value),
+    /// `axis = ANGLE;` the body axis direction from +x, counter-clockwise.
+    Axis(Name, Value),
+    /// `point NAME = ALONG[, ACROSS];` offsets from the centre of mass in the body frame.
+    Point {
+        /// The point's name.
+        name: Name,
+        /// Offset along the body axis.
+        along: Value,
+        /// Offset across the body axis (default 0).
+        across: Option<Value>,
+    },
+}
+
+/// Which kind of element a declaration is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ElementKind {
+    /// A spring and a damper in parallel.
+    Link,
+    /// A spring alone.
+    Spring,
+    /// A damper alone.
+    Damper,
+    /// A torsion spring and/or damper between rotations.
+    Torsion,
+}
+
+impl ElementKind {
+    /// The keyword of this kind.
+    pub fn keyword(self) -> &'static str {
+        match self {
+            ElementKind::Link => "link",
+            ElementKind::Spring => "spring",
+            ElementKind::Damper => "damper",
+            ElementKind::Torsion => "torsion",
+        }
+    }
+}
+
+/// An elastic and/or dissipative element between two ends.
+#[derive(Clone, Debug)]
+pub struct ElementDecl {
+    /// The kind of element.
+    pub kind: ElementKind,
+    /// Its name.
+    pub name: Name,
+    /// The first end.
+    pub a: EndRef,
+    /// The second end.
+    pub b: EndRef,
+    /// The direction it acts along.
+    pub dir: Option<Direction>,
+    /// Its stiffness (`k = ...`).
+    pub k: Option<(Name, Value)>,
+    /// Its damping (`c = ...`).
+    pub c: Option<(Name, Value)>,
+    /// The whole declaration's span.
+    pub span: SrcSpan,
+}
+
+/// A reference to a point: `ground`, a mass, node or input name, a body (its
+/// centre of mass) or `body.point`.
+#[derive(Clone, Debug)]
+pub struct EndRef {
+    /// One or two names.
+    pub path: Vec<Name>,
+    /// The span of the reference.
+    pub span: SrcSpan,
+}
+
+impl EndRef {
+    /// The reference as written, such as `upper_arm.elbow`.
+    pub fn text(&self) -> String {
+        self.path
+            .iter()
+            .map(|n| n.text.as_str())
+            .collect::<Vec<_>>()
+            .join(".")
+    }
+}
+
+/// A direction an element or a force acts along.
+#[derive(Clone, Debug)]
+pub enum Direction {
+    /// `along x`, `along y` or `along BODY` (the body's axis).
+    Along(Name),
+    /// `across BODY` (perpendicular to its axis, rotated +90°).
+    Across(Name),
+}
+
+/// A constant force preload at one or more points.
+#[derive(Clone, Debug)]
+pub struct PreloadDecl {
+    /// Its name.
+    pub name: Name,
+    /// The forces: point, magnitude and (fixed) direction.
+    pub forces: Vec<(EndRef, Value, Direction)>,
+}
+
+/// A named response: a motion over the input motion.
+#[derive(Clone, Debug)]
+pub struct OutputDecl {
+    /// Its name.
+    pub name: Name,
+    /// The motion: a DOF name, `body.x|y|rot`, or `body.point.x|y`.
+    pub motion: Vec<Name>,
+    /// The input it is relative to.
+    pub input: Name,
+    /// The span of the motion reference.
+    pub motion_span: SrcSpan,
+}
+
+/// A value as written: an expression with units.
+#[derive(Clone, Debug)]
+pub struct Value {
+    /// The expression.
+    pub expr: ValueExpr,
+    /// Where it was written.
+    pub span: SrcSpan,
+}
+
+/// A binary operator in a value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BinOp {
+    /// `+`
+    Add,
+    /// `-`
+    Sub,
+    /// `*`
+    Mul,
+    /// `/`
+    Div,
+}
+
+/// A value expression.
+#[derive(Clone, Debug)]
+pub enum ValueExpr {
+    /// A number with an optional unit.
+    Number {
+        /// The number as written.
+        value: f64,
+        /// Its unit.
+        unit: Option<UnitExpr>,
+    },
+    /// A parameter (or `pi`).
+    Ident(Name),
+    /// `-a`
+    Neg(Box<Value>),
+    /// `a op b`
+    Binary(BinOp, Box<Value>, Box<Value>),
+    /// `f(a)`
+    Call(Name, Box<Value>),
+}
+
+/// A unit as written: symbols with integer powers, multiplied or divided.
+#[derive(Clone, Debug)]
+pub struct UnitExpr {
+    /// (symbol, signed power) in order; a divided symbol has a negative power.
+    pub factors: Vec<(Name, i8)>,
+    /// Where it was written.
+    pub span: SrcSpan,
+}
+
+impl UnitExpr {
+    /// The unit as written, such as `N*s/m`.
+    pub fn text(&self) -> String {
+        let mut s = String::new();
+        for (k, (name, p)) in self.factors.iter().enumerate() {
+            if k > 0 {
+                s.push(if *p < 0 { '/' } else { '*' });
+            } else if *p < 0 {
+                s.push_str("1/");
+            }
+            s.push_str(&name.text);
+            if p.abs() != 1 {
+                s.push_str(&format!("^{}", p.abs()));
+            }
+        }
+        s
+    }
+}

@@ -1,0 +1,1266 @@
+//! Checking: from the syntax of a model and its ancestors to a [`Model`].
+//!
+//! Two passes over the statements, root ancestor first: the first declares
+//! every name (parameters, the input, masses, nodes, bodies) and applies
+//! `without`; the second lowers values and resolves the ends, directions and
+//! outputs. Every error is collected; none stops the others.
+
+use std::collections::HashMap;
+
+use crate::ast::{self, BodyProp, ElementKind, Stmt};
+use crate::diag::Diagnostic;
+use crate::expr::Expr;
+use crate::lower::Lowerer;
+use crate::model::*;
+use crate::span::{Name, SrcSpan};
+use crate::suggest;
+use crate::units::{self, Dim};
+
+/// Names that cannot be declared.
+const RESERVED: &[&str] = &["ground", "pi", "x", "y", "rot"];
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Entity {
+    Param,
+    Input,
+    Dof(usize),
+    Body(usize),
+    BodyDof(usize),
+    Element,
+    Preload,
+    Output,
+}
+
+impl Entity {
+    fn describe(self) -> &'static str {
+        match self {
+            Entity::Param => "a parameter",
+            Entity::Input => "the input",
+            Entity::Dof(_) => "a mass or node",
+            Entity::Body(_) => "a body",
+            Entity::BodyDof(_) => "a body's DOF",
+            Entity::Element => "an element",
+            Entity::Preload => "a preload",
+            Entity::Output => "an output",
+        }
+    }
+}
+
+struct Pending<'a, T> {
+    file: usize,
+    decl: &'a T,
+}
+
+/// Checks a model given its lineage: `(file, declaration)` pairs, root first.
+pub fn check(lineage: &[(usize, &ast::ModelDecl)]) -> Result<Model, Vec<Diagnostic>> {
+    let mut cx = Checker::default();
+    let Some(&(_, leaf)) = lineage.last() else {
+        return Err(vec![Diagnostic::unlocated("no model to check")]);
+    };
+
+    // Pass 1: declarations.
+    let mut bodies: Vec<Pending<ast::BodyDecl>> = Vec::new();
+    let mut masses: Vec<(usize, &ast::MassDecl, usize)> = Vec::new();
+    let mut elements: Vec<Pending<ast::ElementDecl>> = Vec::new();
+    let mut preloads: Vec<Pending<ast::PreloadDecl>> = Vec::new();
+    let mut outputs: Vec<Pending<ast::OutputDecl>> = Vec::new();
+    for &(file, decl) in lineage {
+        for stmt in &decl.stmts {
+            match stmt {
+                Stmt::Param(p) => cx.declare_param(file, p),
+                Stmt::Input(i) => cx.declare_input(file, i),
+                Stmt::Mass(m) => {
+                    let axis = cx.axis(file, m.axis.as_ref());
+                    if let Some(dof) = cx.declare_dof(file, &m.name, DofKind::Mass(axis)) {
+                        masses.push((file, m, dof));
+                    }
+                }
+                Stmt::Node(nodes) => {
+                    for n in nodes {
+                        let axis = cx.axis(file, n.axis.as_ref());
+                        cx.declare_dof(file, &n.name, DofKind::Node(axis));
+                    }
+                }
+                Stmt::Body(b) => {
+                    if cx.declare_body(file, b) {
+                        bodies.push(Pending { file, decl: b });
+                    }
+                }
+                Stmt::Element(e) => {
+                    if cx.declare(file, &e.name, Entity::Element) {
+                        elements.push(Pending { file, decl: e });
+                    }
+                }
+                Stmt::Preload(p) => {
+                    if cx.declare(file, &p.name, Entity::Preload) {
+                        preloads.push(Pending { file, decl: p });
+                    }
+                }
+                Stmt::Output(o) => {
+                    if cx.declare(file, &o.name, Entity::Output) {
+                        outputs.push(Pending { file, decl: o });
+                    }
+                }
+                Stmt::Without(names) => {
+                    for n in names {
+                        cx.without(file, n, &mut elements, &mut preloads, &mut outputs);
+                    }
+                }
+            }
+        }
+    }
+
+    // Pass 2: values and references.
+    for (file, m, dof) in masses {
+        let what = format!("the mass of `{}`", m.name.text);
+        match cx
+            .lowerer()
+            .lower_as(&m.value, Checker::kind_dim("mass"), &what)
+        {
+            Ok(e) => {
+                cx.check_value(file, &m.value, &e, Rule::Positive, &what);
+                cx.dofs[dof].mass = Some(e);
+            }
+            Err(d) => cx.err(file, d),
+        }
+    }
+    for b in &bodies {
+        cx.lower_body(b.file, b.decl);
+    }
+    let mut model_elements = Vec::new();
+    for e in &elements {
+        if let Some(el) = cx.element(e.file, e.decl) {
+            model_elements.push(el);
+        }
+    }
+    let mut model_preloads = Vec::new();
+    for p in &preloads {
+        if let Some(pl) = cx.preload(p.file, p.decl) {
+            model_preloads.push(pl);
+        }
+    }
+    let mut model_outputs = Vec::new();
+    for o in &outputs {
+        if let Some(out) = cx.output(o.file, o.decl) {
+            model_outputs.push(out);
+        }
+    }
+    if cx.dofs.is_empty() && cx.errors.is_empty() {
+        let file = lineage.last().map_or(0, |l| l.0);
+        cx.errors.push(
+            Diagnostic::error(
+                format!(
+                    "model `{}` has no mass, node or body: nothing moves",
+                    leaf.name.text
+                ),
+                leaf.name.span,
+            )
+            .in_file(file),
+        );
+    }
+    if cx.errors.is_empty() {
+        cx.check_massless(&model_elements, lineage.last().map_or(0, |l| l.0));
+    }
+
+    let model = Model {
+        name: leaf.name.text.clone(),
+        doc: leaf.doc.clone(),
+        lineage: lineage.iter().map(|(_, d)| d.name.text.clone()).collect(),
+        params: cx.params,
+        input: cx.input.map(|(i, _)| i),
+        dofs: cx.dofs,
+        bodies: cx.bodies,
+        elements: model_elements,
+        preloads: model_preloads,
+        outputs: model_outputs,
+        checks: cx.checks,
+    };
+    if cx.errors.is_empty() {
+        let defaults = model.defaults();
+        cx.errors.extend(model.validate(&defaults));
+    }
+    if cx.errors.is_empty() {
+        Ok(model)
+    } else {
+        Err(cx.errors)
+    }
+}
+
+#[derive(Default)]
+struct Checker {
+    names: HashMap<String, (Entity, Loc)>,
+    params: Vec<Param>,
+    input: Option<(Input, Loc)>,
+    dofs: Vec<Dof>,
+    bodies: Vec<Body>,
+    body_points: Vec<Vec<(String, Loc)>>,
+    checks: Vec<ValueCheck>,
+    errors: Vec<Diagnostic>,
+}
+
+impl Checker {
+    fn lowerer(&self) -> Lowerer<'_> {
+        Lowerer {
+            params: &self.params,
+            allow_params: true,
+        }
+    }
+
+    fn err(&mut self, file: usize, d: Diagnostic) {
+        self.errors.push(d.in_file(file));
+    }
+
+    /// Declares a name; reports duplicates and reserved names.
+    fn declare(&mut self, file: usize, name: &Name, entity: Entity) -> bool {
+        if RESERVED.contains(&name.text.as_str()) {
+            self.err(
+                file,
+                Diagnostic::error(
+                    format!("`{}` is a reserved word and cannot be declared", name.text),
+                    name.span,
+                ),
+            );
+            return false;
+        }
+        if let Some((prev, loc)) = self.names.get(&name.text) {
+            let d = Diagnostic::error(
+                format!(
+                    "`{}` is declared twice (it is already {})",
+                    name.text,
+                    prev.describe()
+                ),
+                name.span,
+            )
+            .with_label("declared again here")
+            .in_file(file);
+            let mut d = d;
+            d.related
+                .push((Some(loc.file), loc.span, "first declared here".to_string()));
+            self.errors.push(d);
+            return false;
+        }
+        self.names.insert(
+            name.text.clone(),
+            (
+                entity,
+                Loc {
+                    file,
+                    span: name.span,
+                },
+            ),
+        );
+        true
+    }
+
+    fn axis(&mut self, file: usize, axis: Option<&Name>) -> Axis {
+        match axis.map(|a| a.text.as_str()) {
+            None | Some("x") => Axis::X,
+            Some("y") => Axis::Y,
+            Some(other) => {
+                let span = axis.map_or_else(
+                    || SrcSpan::single(proc_macro2::Span::call_site()),
+                    |a| a.span,
+                );
+                self.err(
+                    file,
+                    Diagnostic::error(
+                        format!("unknown axis `{other}`; a mass or node moves along `x` or `y`"),
+                        span,
+                    ),
+                );
+                Axis::X
+            }
+        }
+    }
+
+    fn declare_param(&mut self, file: usize, p: &ast::ParamDecl) {
+        if units::lookup(&p.name.text).is_some() || crate::expr::Func::named(&p.name.text).is_some()
+        {
+            self.err(
+                file,
+                Diagnostic::error(
+                    format!(
+                        "a parameter cannot be named `{}`: that is a unit or function name",
+                        p.name.text
+                    ),
+                    p.name.span,
+                ),
+            );
+            return;
+        }
+        let Some(kind) = units::kind_named(&p.kind.text) else {
+            let names: Vec<&str> = units::KINDS.iter().map(|k| k.name).collect();
+            let mut d = Diagnostic::error(
+                format!("unknown quantity kind `{}`", p.kind.text),
+                p.kind.span,
+            )
+            .with_help(format!("known kinds: {}", names.join(", ")));
+            if let Some(s) = suggest::closest(&p.kind.text, names.iter().copied()) {
+                d = d.with_help(format!(
+                    "did you mean `{s}`? known kinds: {}",
+                    names.join(", ")
+                ));
+            }
+            self.err(file, d);
+            return;
+        };
+        if !self.declare(file, &p.name, Entity::Param) {
+            return;
+        }
+        let constants = Lowerer {
+            params: &[],
+            allow_params: false,
+        };
+        let what = format!("the default of `{}`", p.name.text);
+        let default = self.constant(file, &constants, &p.default, kind.dim, &what);
+        let range = p.range.as_ref().map(|(lo, hi)| {
+            let lo_v = self.constant(
+                file,
+                &constants,
+                lo,
+                kind.dim,
+                &format!("the lower bound of `{}`", p.name.text),
+            );
+            let hi_v = self.constant(
+                file,
+                &constants,
+                hi,
+                kind.dim,
+                &format!("the upper bound of `{}`", p.name.text),
+            );
+            (lo_v, hi_v, lo.span.to(hi.span))
+        });
+        let range = match range {
+            Some((Some(lo), Some(hi), span)) => {
+                if lo > hi {
+                    self.err(
+                        file,
+                        Diagnostic::error(
+                            format!(
+                                "the range of `{}` is reversed: {} is above {}",
+                                p.name.text,
+                                units::format_in_kind(lo, kind),
+                                units::format_in_kind(hi, kind)
+                            ),
+                            span,
+                        ),
+                    );
+                }
+                Some((lo, hi))
+            }
+            _ => None,
+        };
+        let Some(default) = default else { return };
+        if kind.non_negative() && default < 0.0 {
+            self.err(
+                file,
+                Diagnostic::error(
+                    format!(
+                        "the default of `{}` is negative; a {} cannot be",
+                        p.name.text,
+                        kind.name.replace('_', " ")
+                    ),
+                    p.default.span,
+                ),
+            );
+            return;
+        }
+        self.params.push(Param {
+            name: p.name.text.clone(),
+            kind,
+            default,
+            range,
+            fixed: p.fixed,
+            loc: Loc {
+                file,
+                span: p.name.span.to(p.default.span),
+            },
+        });
+    }
+
+    fn constant(
+        &mut self,
+        file: usize,
+        lw: &Lowerer,
+        v: &ast::Value,
+        dim: Dim,
+        what: &str,
+    ) -> Option<f64> {
+        match lw.lower_as(v, dim, what) {
+            Ok(e) => match e.as_const() {
+                Some(c) if c.is_finite() => Some(c),
+                Some(c) => {
+                    self.err(
+                        file,
+                        Diagnostic::error(format!("{what} is {c}; it must be finite"), v.span),
+                    );
+                    None
+                }
+                None => None,
+            },
+            Err(d) => {
+                self.err(file, d);
+                None
+            }
+        }
+    }
+
+    fn declare_input(&mut self, file: usize, i: &ast::InputDecl) {
+        if let Some((prev, loc)) = &self.input {
+            let mut d = Diagnostic::error(
+                format!(
+                    "a model has one input; `{}` is already the input",
+                    prev.name
+                ),
+                i.name.span,
+            )
+            .in_file(file);
+            d.related.push((
+                Some(loc.file),
+                loc.span,
+                "the input is declared here".to_string(),
+            ));
+            self.errors.push(d);
+            return;
+        }
+        if let Some(a) = &i.axis {
+            if a.text != "x" {
+                self.err(
+                    file,
+                    Diagnostic::error(
+                        format!("the input moves along `x` (the tool's excitation direction); `{}` is not supported", a.text),
+                        a.span,
+                    ),
+                );
+                return;
+            }
+        }
+        if self.declare(file, &i.name, Entity::Input) {
+            self.input = Some((
+                Input {
+                    name: i.name.text.clone(),
+                    axis: Axis::X,
+                },
+                Loc {
+                    file,
+                    span: i.name.span,
+                },
+            ));
+        }
+    }
+
+    fn declare_dof(&mut self, file: usize, name: &Name, kind: DofKind) -> Option<usize> {
+        let idx = self.dofs.len();
+        if !self.declare(file, name, Entity::Dof(idx)) {
+            return None;
+        }
+        self.dofs.push(Dof {
+            name: name.text.clone(),
+            kind,
+            mass: None,
+        });
+        Some(idx)
+    }
+
+    fn declare_body(&mut self, file: usize, b: &ast::BodyDecl) -> bool {
+        let bi = self.bodies.len();
+        if !self.declare(file, &b.name, Entity::Body(bi)) {
+            return false;
+        }
+        let base = self.dofs.len();
+        let suffixes = ["x", "y", "rot"];
+        let kinds = [DofKind::BodyX(bi), DofKind::BodyY(bi), DofKind::BodyRot(bi)];
+        for (k, kind) in kinds.into_iter().enumerate() {
+            let name = match &b.dof_names {
+                Some(names) => {
+                    let n = &names[k];
+                    if !self.declare(file, n, Entity::BodyDof(base + k)) {
+                        return false;
+                    }
+                    n.text.clone()
+                }
+                None => format!("{}.{}", b.name.text, suffixes[k]),
+            };
+            self.dofs.push(Dof {
+                name,
+                kind,
+                mass: None,
+            });
+        }
+        self.bodies.push(Body {
+            name: b.name.text.clone(),
+            mass: Expr::ZERO,
+            inertia: Expr::ZERO,
+            axis: Expr::ZERO,
+            points: Vec::new(),
+            dofs: [base, base + 1, base + 2],
+        });
+        self.body_points.push(Vec::new());
+        true
+    }
+
+    fn check_value(&mut self, file: usize, v: &ast::Value, e: &Expr, rule: Rule, what: &str) {
+        self.checks.push(ValueCheck {
+            expr: e.clone(),
+            rule,
+            what: what.to_string(),
+            loc: Loc { file, span: v.span },
+        });
+    }
+
+    fn kind_dim(name: &str) -> Dim {
+        units::kind_named(name).map_or(Dim::NONE, |k| k.dim)
+    }
+
+    fn lower_body(&mut self, file: usize, b: &ast::BodyDecl) {
+        let Some(Entity::Body(bi)) = self.names.get(&b.name.text).map(|e| e.0) else {
+            return;
+        };
+        let mut mass = None;
+        let mut inertia = None;
+        let mut axis = None;
+        let mut points = Vec::new();
+        let body = b.name.text.clone();
+        for prop in &b.props {
+            let lw = Lowerer {
+                params: &self.params,
+                allow_params: true,
+            };
+            match prop {
+                BodyProp::Mass(kw, v) | BodyProp::Inertia(kw, v) | BodyProp::Axis(kw, v) => {
+                    let (slot, kind, rule) = match prop {
+                        BodyProp::Mass(..) => (&mut mass, "mass", Some(Rule::Positive)),
+                        BodyProp::Inertia(..) => (&mut inertia, "inertia", Some(Rule::Positive)),
+                        _ => (&mut axis, "angle", Some(Rule::Finite)),
+                    };
+                    if slot.is_some() {
+                        let d = Diagnostic::error(
+                            format!("`{}` of body `{body}` is given twice", kw.text),
+                            kw.span,
+                        );
+                        self.errors.push(d.in_file(file));
+                        continue;
+                    }
+                    let what = format!(
+                        "the {} of body `{body}`",
+                        if kind == "angle" { "axis" } else { kind }
+                    );
+                    match lw.lower_as(v, Self::kind_dim(kind), &what) {
+                        Ok(e) => {
+                            if let Some(rule) = rule {
+                                self.checks.push(ValueCheck {
+                                    expr: e.clone(),
+                                    rule,
+                                    what: what.clone(),
+                                    loc: Loc { file, span: v.span },
+                                });
+                            }
+                            *slot = Some(e);
+                        }
+                        Err(d) => self.errors.push(d.in_file(file)),
+                    }
+                }
+                BodyProp::Point {
+                    name,
+                    along,
+                    across,
+                } => {
+                    if self.body_points[bi].iter().any(|(n, _)| *n == name.text) {
+                        let prev = self.body_points[bi]
+                            .iter()
+                            .find(|(n, _)| *n == name.text)
+                            .map(|p| p.1);
+                        let mut d = Diagnostic::error(
+                            format!("point `{}` of body `{body}` is declared twice", name.text),
+                            name.span,
+                        )
+                        .in_file(file);
+                        if let Some(loc) = prev {
+                            d.related.push((
+                                Some(loc.file),
+                                loc.span,
+                                "first declared here".to_string(),
+                            ));
+                        }
+                        self.errors.push(d);
+                        continue;
+                    }
+                    let len = Self::kind_dim("length");
+                    let what = format!("the offset of point `{body}.{}`", name.text);
+                    let a = lw.lower_as(along, len, &what);
+                    let c = across.as_ref().map(|v| lw.lower_as(v, len, &what));
+                    match (a, c) {
+                        (Ok(a), None) => {
+                            points.push((name.text.clone(), a.clone(), Expr::ZERO));
+                            self.checks.push(ValueCheck {
+                                expr: a,
+                                rule: Rule::Finite,
+                                what,
+                                loc: Loc {
+                                    file,
+                                    span: along.span,
+                                },
+                            });
+                        }
+                        (Ok(a), Some(Ok(c))) => {
+                            points.push((name.text.clone(), a.clone(), c.clone()));
+                            self.checks.push(ValueCheck {
+                                expr: a,
+                                rule: Rule::Finite,
+                                what: what.clone(),
+                                loc: Loc {
+                                    file,
+                                    span: along.span,
+                                },
+                            });
+                            if let Some(v) = across {
+                                self.checks.push(ValueCheck {
+                                    expr: c,
+                                    rule: Rule::Finite,
+                                    what,
+                                    loc: Loc { file, span: v.span },
+                                });
+                            }
+                        }
+                        (a, c) => {
+                            if let Err(d) = a {
+                                self.errors.push(d.in_file(file));
+                            }
+                            if let Some(Err(d)) = c {
+                                self.errors.push(d.in_file(file));
+                            }
+                        }
+                    }
+                    self.body_points[bi].push((
+                        name.text.clone(),
+                        Loc {
+                            file,
+                            span: name.span,
+                        },
+                    ));
+                }
+            }
+        }
+        for (slot, what) in [(&mass, "mass"), (&inertia, "inertia")] {
+            if slot.is_none() {
+                let d = Diagnostic::error(format!("body `{body}` has no {what}"), b.name.span)
+                    .with_help(format!("add `{what} = ...;` inside the body"));
+                self.errors.push(d.in_file(file));
+            }
+        }
+        let bd = &mut self.bodies[bi];
+        bd.mass = mass.unwrap_or(Expr::ZERO);
+        bd.inertia = inertia.unwrap_or(Expr::ZERO);
+        bd.axis = axis.unwrap_or(Expr::ZERO);
+        bd.points = points;
+    }
+
+    fn without<'a>(
+        &mut self,
+        file: usize,
+        n: &Name,
+        elements: &mut Vec<Pending<'a, ast::ElementDecl>>,
+        preloads: &mut Vec<Pending<'a, ast::PreloadDecl>>,
+        outputs: &mut Vec<Pending<'a, ast::OutputDecl>>,
+    ) {
+        let before = elements.len() + preloads.len() + outputs.len();
+        elements.retain(|e| e.decl.name.text != n.text);
+        preloads.retain(|p| p.decl.name.text != n.text);
+        outputs.retain(|o| o.decl.name.text != n.text);
+        if elements.len() + preloads.len() + outputs.len() < before {
+            self.names.remove(&n.text);
+            return;
+        }
+        let d = match self.names.get(&n.text) {
+            Some((e, _)) => Diagnostic::error(
+                format!(
+                    "`without` removes elements, preloads and outputs; `{}` is {}",
+                    n.text,
+                    e.describe()
+                ),
+                n.span,
+            ),
+            None => {
+                let removable: Vec<&str> = elements
+                    .iter()
+                    .map(|e| e.decl.name.text.as_str())
+                    .chain(preloads.iter().map(|p| p.decl.name.text.as_str()))
+                    .chain(outputs.iter().map(|o| o.decl.name.text.as_str()))
+                    .collect();
+                let mut d = Diagnostic::error(
+                    format!(
+                        "`without {}` names nothing: no element, preload or output is called that",
+                        n.text
+                    ),
+                    n.span,
+                );
+                if let Some(s) = suggest::closest(&n.text, removable.iter().copied()) {
+                    d = d.with_help(format!("did you mean `{s}`?"));
+                }
+                d
+            }
+        };
+        self.err(file, d);
+    }
+
+    fn unknown(&self, name: &Name, what: &str) -> Diagnostic {
+        let candidates: Vec<&str> = self
+            .names
+            .keys()
+            .map(String::as_str)
+            .chain(["ground"])
+            .collect();
+        let mut d = Diagnostic::error(format!("unknown {what} `{}`", name.text), name.span)
+            .with_label("not declared in this model");
+        if let Some(s) = suggest::closest(&name.text, candidates.iter().copied()) {
+            d = d.with_help(format!("did you mean `{s}`?"));
+        }
+        d
+    }
+
+    fn point(&self, end: &ast::EndRef) -> Result<Point, Diagnostic> {
+        let first = &end.path[0];
+        if end.path.len() == 1 && first.text == "ground" {
+            return Ok(Point::Ground);
+        }
+        let Some(&(entity, _)) = self.names.get(&first.text) else {
+            return Err(self.unknown(first, "point"));
+        };
+        match (entity, end.path.get(1)) {
+            (Entity::Input, None) => Ok(Point::Input),
+            (Entity::Dof(i), None) => Ok(Point::Dof(i)),
+            (Entity::Body(b), None) => Ok(Point::BodyCentre(b)),
+            (Entity::Body(b), Some(pt)) => {
+                let pts = &self.body_points[b];
+                match pts.iter().position(|(n, _)| *n == pt.text) {
+                    Some(p) => Ok(Point::BodyPoint(b, p)),
+                    None => {
+                        let names: Vec<&str> = pts.iter().map(|(n, _)| n.as_str()).collect();
+                        Err(Diagnostic::error(
+                            format!("body `{}` has no point `{}`", first.text, pt.text),
+                            pt.span,
+                        )
+                        .with_help(if names.is_empty() {
+                            "declare it inside the body: `point NAME = OFFSET;`".to_string()
+                        } else {
+                            format!("its points are: {}", names.join(", "))
+                        }))
+                    }
+                }
+            }
+            (e, Some(_)) => Err(Diagnostic::error(
+                format!(
+                    "`{}` is {}, which has no named points",
+                    first.text,
+                    e.describe()
+                ),
+                end.span,
+            )),
+            (e, None) => Err(Diagnostic::error(
+                format!(
+                    "`{}` is {}, not a point an element can attach to",
+                    first.text,
+                    e.describe()
+                ),
+                first.span,
+            )),
+        }
+    }
+
+    fn point_axis(&self, p: Point) -> Option<Axis> {
+        match p {
+            Point::Input => Some(Axis::X),
+            Point::Dof(i) => match self.dofs[i].kind {
+                DofKind::Mass(a) | DofKind::Node(a) => Some(a),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
+
+    fn direction(&self, dir: &ast::Direction) -> Result<Direction, Diagnostic> {
+        let (n, across) = match dir {
+            ast::Direction::Along(n) => (n, false),
+            ast::Direction::Across(n) => (n, true),
+        };
+        match (n.text.as_str(), across) {
+            ("x", false) => return Ok(Direction::X),
+            ("y", false) => return Ok(Direction::Y),
+            _ => {}
+        }
+        match self.names.get(&n.text) {
+            Some((Entity::Body(b), _)) => Ok(if across { Direction::Across(*b) } else { Direction::Along(*b) }),
+            Some((e, _)) => Err(Diagnostic::error(
+                format!("`{}` is {}; a direction is `x`, `y` or a body", n.text, e.describe()),
+                n.span,
+            )),
+            None => Err(Diagnostic::error(
+                format!("unknown direction `{}`: expected `along x`, `along y`, `along BODY` or `across BODY`", n.text),
+                n.span,
+            )),
+        }
+    }
+
+    fn rotation_end(&self, end: &ast::EndRef) -> Result<Option<usize>, Diagnostic> {
+        let first = &end.path[0];
+        if end.path.len() == 1 && first.text == "ground" {
+            return Ok(None);
+        }
+        match self.names.get(&first.text) {
+            Some((Entity::Body(b), _)) if end.path.len() == 1 => Ok(Some(*b)),
+            Some((Entity::Dof(_) | Entity::Input, _)) if end.path.len() == 1 => Err(Diagnostic::error(
+                format!("`{}` does not rotate; a torsion element acts between bodies or a body and `ground`", first.text),
+                end.span,
+            )
+            .with_help("a segment that does not rotate is, for rotations, the same as `ground`")),
+            Some(_) => Err(Diagnostic::error(
+                format!("a torsion element acts between bodies or a body and `ground`; `{}` is not a body", end.text()),
+                end.span,
+            )),
+            None => Err(self.unknown(first, "body")),
+        }
+    }
+
+    fn element(&mut self, file: usize, e: &ast::ElementDecl) -> Option<Element> {
+        let name = e.name.text.clone();
+        let kind = e.kind;
+        let torsion = kind == ElementKind::Torsion;
+        let coupling = if torsion {
+            if let Some(dir) = &e.dir {
+                let span = match dir {
+                    ast::Direction::Along(n) | ast::Direction::Across(n) => n.span,
+                };
+                self.err(
+                    file,
+                    Diagnostic::error(
+                        "a torsion element acts on rotations and takes no direction",
+                        span,
+                    ),
+                );
+                return None;
+            }
+            let a = self.rotation_end(&e.a);
+            let b = self.rotation_end(&e.b);
+            match (a, b) {
+                (Ok(a), Ok(b)) => {
+                    if a == b {
+                        self.err(
+                            file,
+                            Diagnostic::error(
+                                format!("torsion `{name}` connects a rotation to itself"),
+                                e.a.span.to(e.b.span),
+                            ),
+                        );
+                        return None;
+                    }
+                    Coupling::Torsion(a, b)
+                }
+                (a, b) => {
+                    for r in [a, b] {
+                        if let Err(d) = r {
+                            self.err(file, d);
+                        }
+                    }
+                    return None;
+                }
+            }
+        } else {
+            let a = self.point(&e.a);
+            let b = self.point(&e.b);
+            let (a, b) = match (a, b) {
+                (Ok(a), Ok(b)) => (a, b),
+                (a, b) => {
+                    for r in [a, b] {
+                        if let Err(d) = r {
+                            self.err(file, d);
+                        }
+                    }
+                    return None;
+                }
+            };
+            if a == b {
+                self.err(
+                    file,
+                    Diagnostic::error(
+                        format!("`{name}` connects `{}` to itself", e.a.text()),
+                        e.a.span.to(e.b.span),
+                    ),
+                );
+                return None;
+            }
+            let fixed = |p: Point| matches!(p, Point::Ground | Point::Input);
+            if fixed(a) && fixed(b) {
+                self.err(
+                    file,
+                    Diagnostic::error(format!("`{name}` connects `{}` and `{}`, neither of which is a DOF of the model", e.a.text(), e.b.text()), e.a.span.to(e.b.span)),
+                );
+                return None;
+            }
+            let dir = match &e.dir {
+                Some(d) => match self.direction(d) {
+                    Ok(d) => d,
+                    Err(diag) => {
+                        self.err(file, diag);
+                        return None;
+                    }
+                },
+                None => {
+                    let axes: Vec<Option<Axis>> = [a, b]
+                        .iter()
+                        .filter(|p| !matches!(p, Point::Ground))
+                        .map(|p| self.point_axis(*p))
+                        .collect();
+                    let first = axes[0];
+                    if first.is_some() && axes.iter().all(|x| *x == first) {
+                        match first {
+                            Some(Axis::Y) => Direction::Y,
+                            _ => Direction::X,
+                        }
+                    } else {
+                        self.err(
+                            file,
+                            Diagnostic::error(
+                                format!("`{name}` needs a direction: its ends do not share one axis"),
+                                e.a.span.to(e.b.span),
+                            )
+                            .with_help("add `along x`, `along y`, `along BODY` or `across BODY` after the ends"),
+                        );
+                        return None;
+                    }
+                }
+            };
+            Coupling::Linear(a, b, dir)
+        };
+        let (k_dim, c_dim) = if torsion {
+            (
+                Self::kind_dim("torsional_stiffness"),
+                Self::kind_dim("torsional_damping"),
+            )
+        } else {
+            (Self::kind_dim("stiffness"), Self::kind_dim("damping"))
+        };
+        if e.k.is_none() && e.c.is_none() {
+            self.err(
+                file,
+                Diagnostic::error(
+                    format!("`{name}` has neither a stiffness `k` nor a damping `c`"),
+                    e.name.span,
+                ),
+            );
+            return None;
+        }
+        let lw = Lowerer {
+            params: &self.params,
+            allow_params: true,
+        };
+        let mut lowered = [None, None];
+        let mut failed = Vec::new();
+        for (slot, (entry, dim, what)) in lowered.iter_mut().zip([
+            (&e.k, k_dim, format!("the stiffness of `{name}`")),
+            (&e.c, c_dim, format!("the damping of `{name}`")),
+        ]) {
+            if let Some((_, v)) = entry {
+                match lw.lower_as(v, dim, &what) {
+                    Ok(x) => {
+                        *slot = Some(x.clone());
+                        self.checks.push(ValueCheck {
+                            expr: x,
+                            rule: Rule::NonNegative,
+                            what,
+                            loc: Loc { file, span: v.span },
+                        });
+                    }
+                    Err(d) => failed.push(d),
+                }
+            }
+        }
+        if !failed.is_empty() {
+            for d in failed {
+                self.err(file, d);
+            }
+            return None;
+        }
+        let [k, c] = lowered;
+        Some(Element {
+            name,
+            coupling,
+            k,
+            c,
+            loc: Loc { file, span: e.span },
+        })
+    }
+
+    fn preload(&mut self, file: usize, p: &ast::PreloadDecl) -> Option<Preload> {
+        let mut forces = Vec::new();
+        let mut ok = true;
+        for (end, value, dir) in &p.forces {
+            let point = self.point(end);
+            let direction = self.direction(dir);
+            let lw = Lowerer {
+                params: &self.params,
+                allow_params: true,
+            };
+            let what = format!("the force of preload `{}` at `{}`", p.name.text, end.text());
+            let magnitude = lw.lower_as(value, Self::kind_dim("force"), &what);
+            match (point, direction, magnitude) {
+                (Ok(point), Ok(direction), Ok(magnitude)) => {
+                    if matches!(point, Point::Ground | Point::Input) {
+                        self.err(
+                            file,
+                            Diagnostic::error(
+                                format!(
+                                    "a preload acts on the model's own points, not on `{}`",
+                                    end.text()
+                                ),
+                                end.span,
+                            ),
+                        );
+                        ok = false;
+                        continue;
+                    }
+                    self.checks.push(ValueCheck {
+                        expr: magnitude.clone(),
+                        rule: Rule::Finite,
+                        what,
+                        loc: Loc {
+                            file,
+                            span: value.span,
+                        },
+                    });
+                    forces.push(Force {
+                        point,
+                        magnitude,
+                        direction,
+                    });
+                }
+                (a, b, c) => {
+                    ok = false;
+                    if let Err(d) = a {
+                        self.err(file, d);
+                    }
+                    if let Err(d) = b {
+                        self.err(file, d);
+                    }
+                    if let Err(d) = c {
+                        self.err(file, d);
+                    }
+                }
+            }
+        }
+        ok.then(|| Preload {
+            name: p.name.text.clone(),
+            forces,
+        })
+    }
+
+    fn output(&mut self, file: usize, o: &ast::OutputDecl) -> Option<Output> {
+        match &self.input {
+            Some((i, _)) if i.name == o.input.text => {}
+            Some((i, _)) => {
+                let d = Diagnostic::error(
+                    format!("an output is a motion over the input's motion: `{}` is not the input (`{}` is)", o.input.text, i.name),
+                    o.input.span,
+                );
+                self.err(file, d);
+                return None;
+            }
+            None => {
+                self.err(
+                    file,
+                    Diagnostic::error(
+                        format!(
+                            "output `{}` needs an input, but the model declares none",
+                            o.name.text
+                        ),
+                        o.input.span,
+                    )
+                    .with_help("declare it: `input handle: x;`"),
+                );
+                return None;
+            }
+        }
+        let path = &o.motion;
+        let first = &path[0];
+        let found = self.names.get(&first.text).map(|e| e.0);
+        let motion = match (found, path.len()) {
+            (Some(Entity::Dof(i) | Entity::BodyDof(i)), 1) => Some(Motion::Dof(i)),
+            (Some(Entity::Body(b)), 2) => {
+                let body = &self.bodies[b];
+                match path[1].text.as_str() {
+                    "x" => Some(Motion::Dof(body.dofs[0])),
+                    "y" => Some(Motion::Dof(body.dofs[1])),
+                    "rot" => Some(Motion::Dof(body.dofs[2])),
+                    other => {
+                        if self.body_points[b].iter().any(|(n, _)| n == other) {
+                            self.err(
+                                file,
+                                Diagnostic::error(
+                                    format!(
+                                        "say which motion of point `{}.{other}`: add `.x` or `.y`",
+                                        first.text
+                                    ),
+                                    o.motion_span,
+                                ),
+                            );
+                        } else {
+                            self.err(file, Diagnostic::error(format!("body `{}` has no DOF or point `{other}`; use x, y, rot or a point's .x or .y", first.text), path[1].span));
+                        }
+                        return None;
+                    }
+                }
+            }
+            (Some(Entity::Body(b)), 3) => {
+                let pt = self.body_points[b]
+                    .iter()
+                    .position(|(n, _)| *n == path[1].text);
+                let axis = match path[2].text.as_str() {
+                    "x" => Some(Axis::X),
+                    "y" => Some(Axis::Y),
+                    _ => None,
+                };
+                match (pt, axis) {
+                    (Some(p), Some(a)) => Some(Motion::BodyPoint(b, p, a)),
+                    (None, _) => {
+                        self.err(
+                            file,
+                            Diagnostic::error(
+                                format!("body `{}` has no point `{}`", first.text, path[1].text),
+                                path[1].span,
+                            ),
+                        );
+                        return None;
+                    }
+                    (_, None) => {
+                        self.err(
+                            file,
+                            Diagnostic::error(
+                                format!(
+                                    "a point's motion is `.x` or `.y`, not `.{}`",
+                                    path[2].text
+                                ),
+                                path[2].span,
+                            ),
+                        );
+                        return None;
+                    }
+                }
+            }
+            (None, _) => {
+                let d = self.unknown(first, "DOF").with_help("an output names a mass, a node, a body's DOF (body.x, body.y, body.rot) or a body point's motion (body.point.x)");
+                self.err(file, d);
+                return None;
+            }
+            (Some(e), _) => {
+                self.err(
+                    file,
+                    Diagnostic::error(
+                        format!(
+                            "an output names a motion, but `{}` is {}",
+                            o.motion
+                                .iter()
+                                .map(|n| n.text.as_str())
+                                .collect::<Vec<_>>()
+                                .join("."),
+                            e.describe()
+                        ),
+                        o.motion_span,
+                    ),
+                );
+                return None;
+            }
+        };
+        motion.map(|motion| Output {
+            name: o.name.text.clone(),
+            motion,
+        })
+    }
+
+    /// Every massless node must reach, through dampers, something with mass,
+    /// the ground or the input: otherwise its equation has no inertia and no
+    /// dissipation and the time-domain problem is ill-posed.
+    fn check_massless(&mut self, elements: &[Element], file: usize) {
+        let n = self.dofs.len();
+        let mut touched = vec![false; n];
+        let mut damper_adj: Vec<Vec<Option<usize>>> = vec![Vec::new(); n];
+        let dof_of = |p: Point, dofs: &[Dof], bodies: &[Body]| -> Option<usize> {
+            let _ = dofs;
+            match p {
+                Point::Dof(i) => Some(i),
+                Point::BodyCentre(b) | Point::BodyPoint(b, _) => Some(bodies[b].dofs[0]),
+                _ => None,
+            }
+        };
+        for e in elements {
+            let Coupling::Linear(a, b, _) = e.coupling else {
+                continue;
+            };
+            let (da, db) = (
+                dof_of(a, &self.dofs, &self.bodies),
+                dof_of(b, &self.dofs, &self.bodies),
+            );
+            for d in [da, db].into_iter().flatten() {
+                touched[d] = true;
+            }
+            let damped = e.c.as_ref().is_some_and(|c| !c.is_zero());
+            if damped {
+                if let Some(x) = da {
+                    damper_adj[x].push(db);
+                }
+                if let Some(y) = db {
+                    damper_adj[y].push(da);
+                }
+            }
+        }
+        for i in 0..n {
+            if !matches!(self.dofs[i].kind, DofKind::Node(_)) {
+                continue;
+            }
+            let loc = self.names.get(&self.dofs[i].name).map(|e| e.1);
+            let span = loc.map_or_else(
+                || SrcSpan::single(proc_macro2::Span::call_site()),
+                |l| l.span,
+            );
+            let f = loc.map_or(file, |l| l.file);
+            if !touched[i] {
+                self.err(
+                    f,
+                    Diagnostic::error(
+                        format!("node `{}` is connected to nothing", self.dofs[i].name),
+                        span,
+                    ),
+                );
+                continue;
+            }
+            // Breadth-first search through dampers.
+            let mut seen = vec![false; n];
+            let mut queue = vec![i];
+            seen[i] = true;
+            let mut reaches = false;
+            while let Some(d) = queue.pop() {
+                for next in &damper_adj[d] {
+                    match next {
+                        None => reaches = true,
+                        Some(j) if !matches!(self.dofs[*j].kind, DofKind::Node(_)) => {
+                            reaches = true
+                        }
+                        Some(j) if !seen[*j] => {
+                            seen[*j] = true;
+                            queue.push(*j);
+                        }
+                        _ => {}
+                    }
+                }
+            }
+            if !reaches {
+                self.err(
+                    f,
+                    Diagnostic::error(
+                        format!("massless node `{}` has no damping path to a mass, the ground or the input", self.dofs[i].name),
+                        span,
+                    )
+                    .with_help("connect it through at least one damper (`c = ...`), or give it a mass"),
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,396 @@
+//! Derivation of the linear equations of motion.
+//!
+//! Coordinates are the DOFs q followed by the input motion x0 (index n). Each
+//! point's position is expanded to second order in them from the exact planar
+//! kinematics: a body point moves as r = r_c + R(θ0 + θ) p, so its Jacobian
+//! column for θ is R'(θ0) p and its second derivative is −R(θ0) p. The
+//! matrices are the Hessians of the energies at the posture:
+//!
+//! - kinetic: ½ m |ṙ_c|² + ½ I θ̇² gives M;
+//! - an element whose stretch is s = d·(r_b − r_a) (d fixed at the posture;
+//!   its ends coincide and it is unstressed there) stores ½ k s² and
+//!   dissipates ½ c ṡ², giving k g gᵀ and c g gᵀ with g = ∇s;
+//! - a dead load F at a point has potential −F·r, whose Hessian −F·∇²r is the
+//!   geometric stiffness: for a body point it adds F·(R(θ0) p) on θ–θ.
+//!
+//! Splitting the (n+1)-square matrices gives M, C, K and the base coupling
+//! kb = −K[q, x0], cb = −C[q, x0] in M q'' + C q' + K q = kb x0 + cb x0'.
+
+use crate::expr::{Expr, Func};
+use crate::model::{Axis, Coupling, Direction, DofKind, Model, Motion, Point};
+
+/// The derived equations, symbolic in the model's parameters.
+#[derive(Clone, Debug)]
+pub struct Equations {
+    /// DOF names, in order.
+    pub dofs: Vec<String>,
+    /// The parameter names the expressions refer to (by index).
+    pub params: Vec<String>,
+    /// Mass matrix (n × n, symmetric).
+    pub m: Vec<Vec<Expr>>,
+    /// Damping matrix.
+    pub c: Vec<Vec<Expr>>,
+    /// Stiffness matrix (with the preload's geometric stiffness).
+    pub k: Vec<Vec<Expr>>,
+    /// Stiffness coupling of each DOF to the input motion.
+    pub kb: Vec<Expr>,
+    /// Damping coupling of each DOF to the input motion.
+    pub cb: Vec<Expr>,
+    /// The input's own stiffness (for the driving-point force).
+    pub kbb: Expr,
+    /// The input's own damping.
+    pub cbb: Expr,
+    /// Outputs: name and coefficients over the DOFs.
+    pub outputs: Vec<(String, Vec<Expr>)>,
+    /// Which DOFs have no mass (junction nodes).
+    pub massless: Vec<bool>,
+}
+
+type Vec2 = [Expr; 2];
+
+/// A point's position to second order: sparse Jacobian columns and the θθ term.
+struct PointKin {
+    jac: Vec<(usize, Vec2)>,
+    /// (θ index, second derivative of the position with respect to θ).
+    hess: Option<(usize, Vec2)>,
+}
+
+fn cos(e: &Expr) -> Expr {
+    Expr::call(Func::Cos, e.clone())
+}
+
+fn sin(e: &Expr) -> Expr {
+    Expr::call(Func::Sin, e.clone())
+}
+
+fn dot(a: &Vec2, b: &Vec2) -> Expr {
+    Expr::add(
+        Expr::mul(a[0].clone(), b[0].clone()),
+        Expr::mul(a[1].clone(), b[1].clone()),
+    )
+}
+
+fn unit_x() -> Vec2 {
+    [Expr::ONE, Expr::ZERO]
+}
+
+fn unit_y() -> Vec2 {
+    [Expr::ZERO, Expr::ONE]
+}
+
+/// A body point's offset from the centre of mass in the world frame at the posture.
+fn world_offset(model: &Model, b: usize, p: usize) -> Vec2 {
+    let body = &model.bodies[b];
+    let (_, along, across) = &body.points[p];
+    let (c, s) = (cos(&body.axis), sin(&body.axis));
+    [
+        Expr::sub(
+            Expr::mul(along.clone(), c.clone()),
+            Expr::mul(across.clone(), s.clone()),
+        ),
+        Expr::add(Expr::mul(along.clone(), s), Expr::mul(across.clone(), c)),
+    ]
+}
+
+fn kinematics(model: &Model, point: Point, n: usize) -> PointKin {
+    let axis_vec = |a: Axis| if a == Axis::X { unit_x() } else { unit_y() };
+    match point {
+        Point::Ground => PointKin {
+            jac: vec![],
+            hess: None,
+        },
+        Point::Input => PointKin {
+            jac: vec![(n, unit_x())],
+            hess: None,
+        },
+        Point::Dof(i) => {
+            let a = match model.dofs[i].kind {
+                DofKind::Mass(a) | DofKind::Node(a) => a,
+                _ => Axis::X,
+            };
+            PointKin {
+                jac: vec![(i, axis_vec(a))],
+                hess: None,
+            }
+        }
+        Point::BodyCentre(b) => {
+            let d = model.bodies[b].dofs;
+            PointKin {
+                jac: vec![(d[0], unit_x()), (d[1], unit_y())],
+                hess: None,
+            }
+        }
+        Point::BodyPoint(b, p) => {
+            let d = model.bodies[b].dofs;
+            let w = world_offset(model, b, p);
+            PointKin {
+                jac: vec![
+                    (d[0], unit_x()),
+                    (d[1], unit_y()),
+                    (d[2], [Expr::neg(w[1].clone()), w[0].clone()]),
+                ],
+                hess: Some((d[2], [Expr::neg(w[0].clone()), Expr::neg(w[1].clone())])),
+            }
+        }
+    }
+}
+
+fn direction(model: &Model, d: Direction) -> Vec2 {
+    match d {
+        Direction::X => unit_x(),
+        Direction::Y => unit_y(),
+        Direction::Along(b) => {
+            let a = &model.bodies[b].axis;
+            [cos(a), sin(a)]
+        }
+        Direction::Across(b) => {
+            let a = &model.bodies[b].axis;
+            [Expr::neg(sin(a)), cos(a)]
+        }
+    }
+}
+
+/// Symmetric accumulator over the extended coordinates.
+struct SymMatrix {
+    terms: Vec<Vec<Vec<Expr>>>,
+}
+
+impl SymMatrix {
+    fn new(size: usize) -> SymMatrix {
+        SymMatrix {
+            terms: vec![vec![Vec::new(); size]; size],
+        }
+    }
+
+    /// Adds w · g gᵀ for a sparse gradient g.
+    fn add_outer(&mut self, weight: &Expr, g: &[(usize, Expr)]) {
+        for (i, gi) in g {
+            for (j, gj) in g {
+                if i <= j {
+                    self.terms[*i][*j].push(Expr::product([
+                        weight.clone(),
+                        gi.clone(),
+                        gj.clone(),
+                    ]));
+                }
+            }
+        }
+    }
+
+    fn add(&mut self, i: usize, j: usize, e: Expr) {
+        let (i, j) = if i <= j { (i, j) } else { (j, i) };
+        self.terms[i][j].push(e);
+    }
+
+    /// Sums the terms; the lower triangle is the upper one, so the result is symmetric.
+    fn finish(self) -> Vec<Vec<Expr>> {
+        let size = self.terms.len();
+        let upper: Vec<Vec<Expr>> = self
+            .terms
+            .into_iter()
+            .map(|row| row.into_iter().map(Expr::sum).collect())
+            .collect();
+        (0..size)
+            .map(|i| {
+                (0..size)
+                    .map(|j| {
+                        if i <= j {
+                            upper[i][j].clone()
+                        } else {
+                            upper[j][i].clone()
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// The sparse gradient of d·(r_b − r_a).
+fn stretch_gradient(a: &PointKin, b: &PointKin, d: &Vec2) -> Vec<(usize, Expr)> {
+    let mut g: Vec<(usize, Expr)> = Vec::new();
+    let mut push = |idx: usize, e: Expr| {
+        if let Some(slot) = g.iter_mut().find(|(i, _)| *i == idx) {
+            slot.1 = Expr::add(slot.1.clone(), e);
+        } else {
+            g.push((idx, e));
+        }
+    };
+    for (idx, col) in &b.jac {
+        push(*idx, dot(d, col));
+    }
+    for (idx, col) in &a.jac {
+        push(*idx, Expr::neg(dot(d, col)));
+    }
+    g.retain(|(_, e)| !e.is_zero());
+    g
+}
+
+/// Derives the equations of motion of a checked model.
+pub fn derive(model: &Model) -> Equations {
+    let n = model.dofs.len();
+    let size = n + 1;
+    let mut m = SymMatrix::new(size);
+    let mut c = SymMatrix::new(size);
+    let mut k = SymMatrix::new(size);
+
+    for (i, dof) in model.dofs.iter().enumerate() {
+        if let Some(mass) = &dof.mass {
+            m.add(i, i, mass.clone());
+        }
+    }
+    for body in &model.bodies {
+        let [x, y, r] = body.dofs;
+        m.add(x, x, body.mass.clone());
+        m.add(y, y, body.mass.clone());
+        m.add(r, r, body.inertia.clone());
+    }
+
+    for e in &model.elements {
+        let g: Vec<(usize, Expr)> = match e.coupling {
+            Coupling::Linear(a, b, d) => {
+                let ka = kinematics(model, a, n);
+                let kb = kinematics(model, b, n);
+                stretch_gradient(&ka, &kb, &direction(model, d))
+            }
+            Coupling::Torsion(a, b) => {
+                let mut g = Vec::new();
+                if let Some(b) = b {
+                    g.push((model.bodies[b].dofs[2], Expr::ONE));
+                }
+                if let Some(a) = a {
+                    g.push((model.bodies[a].dofs[2], Expr::Const(-1.0)));
+                }
+                g
+            }
+        };
+        if let Some(kv) = &e.k {
+            k.add_outer(kv, &g);
+        }
+        if let Some(cv) = &e.c {
+            c.add_outer(cv, &g);
+        }
+    }
+
+    for p in &model.preloads {
+        for f in &p.forces {
+            let kin = kinematics(model, f.point, n);
+            if let Some((theta, h)) = kin.hess {
+                let force =
+                    direction(model, f.direction).map(|comp| Expr::mul(f.magnitude.clone(), comp));
+                // Hessian of −F·r(q): −F·∂²r/∂θ².
+                k.add(theta, theta, Expr::neg(dot(&force, &h)));
+            }
+        }
+    }
+
+    let (m, c, k) = (m.finish(), c.finish(), k.finish());
+    let block = |mat: &Vec<Vec<Expr>>| -> Vec<Vec<Expr>> {
+        mat[..n].iter().map(|row| row[..n].to_vec()).collect()
+    };
+    let coupling = |mat: &Vec<Vec<Expr>>| -> Vec<Expr> {
+        mat[..n]
+            .iter()
+            .map(|row| Expr::neg(row[n].clone()))
+            .collect()
+    };
+
+    let outputs = model
+        .outputs
+        .iter()
+        .map(|o| {
+            let mut row = vec![Expr::ZERO; n];
+            match o.motion {
+                Motion::Dof(i) => row[i] = Expr::ONE,
+                Motion::BodyPoint(b, p, axis) => {
+                    let kin = kinematics(model, Point::BodyPoint(b, p), n);
+                    let d = if axis == Axis::X { unit_x() } else { unit_y() };
+                    for (idx, col) in kin.jac {
+                        row[idx] = dot(&d, &col);
+                    }
+                }
+            }
+            (o.name.clone(), row)
+        })
+        .collect();
+
+    Equations {
+        dofs: model.dof_names(),
+        params: model.param_names(),
+        kb: coupling(&k),
+        cb: coupling(&c),
+        kbb: k[n][n].clone(),
+        cbb: c[n][n].clone(),
+        m: block(&m),
+        c: block(&c),
+        k: block(&k),
+        outputs,
+        massless: (0..n).map(|i| model.is_massless(i)).collect(),
+    }
+}
+
+/// Numeric equations at one parameter set (row-major, SI).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluated {
+    /// Number of DOFs.
+    pub n: usize,
+    /// Mass matrix, row-major n × n.
+    pub m: Vec<f64>,
+    /// Damping matrix.
+    pub c: Vec<f64>,
+    /// Stiffness matrix.
+    pub k: Vec<f64>,
+    /// Stiffness coupling to the input.
+    pub kb: Vec<f64>,
+    /// Damping coupling to the input.
+    pub cb: Vec<f64>,
+    /// The input's own stiffness.
+    pub kbb: f64,
+    /// The input's own damping.
+    pub cbb: f64,
+    /// Output coefficient rows, row-major (outputs × n).
+    pub outputs: Vec<f64>,
+}
+
+impl Equations {
+    /// Number of DOFs.
+    pub fn n(&self) -> usize {
+        self.dofs.len()
+    }
+
+    /// Evaluates every entry at parameter values (SI, in the model's order).
+    pub fn evaluate(&self, values: &[f64]) -> Evaluated {
+        let flat = |mat: &Vec<Vec<Expr>>| mat.iter().flatten().map(|e| e.eval(values)).collect();
+        Evaluated {
+            n: self.n(),
+            m: flat(&self.m),
+            c: flat(&self.c),
+            k: flat(&self.k),
+            kb: self.kb.iter().map(|e| e.eval(values)).collect(),
+            cb: self.cb.iter().map(|e| e.eval(values)).collect(),
+            kbb: self.kbb.eval(values),
+            cbb: self.cbb.eval(values),
+            outputs: self
+                .outputs
+                .iter()
+                .flat_map(|(_, row)| row.iter().map(|e| e.eval(values)))
+                .collect(),
+        }
+    }
+
+    /// The structural nonzeros of Z(ω) = K − ω²M + iωC (upper and lower).
+    pub fn pattern(&self) -> Vec<Vec<bool>> {
+        let n = self.n();
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| {
+                        !(self.m[i][j].is_zero()
+                            && self.c[i][j].is_zero()
+                            && self.k[i][j].is_zero())
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,225 @@
+//! Diagnostics: located errors, collected and rendered together.
+//!
+//! A diagnostic knows its source range and which loaded file it is in; the
+//! [`Sources`] table turns it into `file:line:col` with the offending text
+//! underlined (rendered by ariadne). Inside `model!` the same diagnostics
+//! become compile errors at their spans.
+
+use std::fmt::Write as _;
+
+use crate::span::SrcSpan;
+
+/// How serious a diagnostic is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Severity {
+    /// The model cannot be used.
+    Error,
+    /// The model can be used, but something looks wrong.
+    Warning,
+}
+
+/// One message about the input, with its location.
+#[derive(Clone, Debug)]
+pub struct Diagnostic {
+    /// Error or warning.
+    pub severity: Severity,
+    /// What is wrong, in one line.
+    pub message: String,
+    /// Where, if it has a place in a source.
+    pub span: Option<SrcSpan>,
+    /// Which loaded file the span is in (index into [`Sources`]).
+    pub file: Option<usize>,
+    /// A short text under the underline.
+    pub label: Option<String>,
+    /// A hint on how to fix it.
+    pub help: Option<String>,
+    /// Related places, such as the first declaration of a duplicate.
+    pub related: Vec<(Option<usize>, SrcSpan, String)>,
+}
+
+impl Diagnostic {
+    /// An error at a place.
+    pub fn error(message: impl Into<String>, span: SrcSpan) -> Diagnostic {
+        Diagnostic {
+            severity: Severity::Error,
+            message: message.into(),
+            span: Some(span),
+            file: None,
+            label: None,
+            help: None,
+            related: Vec::new(),
+        }
+    }
+
+    /// An error with no place in a source (a command-line value, say).
+    pub fn unlocated(message: impl Into<String>) -> Diagnostic {
+        Diagnostic {
+            severity: Severity::Error,
+            message: message.into(),
+            span: None,
+            file: None,
+            label: None,
+            help: None,
+            related: Vec::new(),
+        }
+    }
+
+    /// The same diagnostic as a warning.
+    pub fn warning(mut self) -> Diagnostic {
+        self.severity = Severity::Warning;
+        self
+    }
+
+    /// Adds a hint.
+    pub fn with_help(mut self, help: impl Into<String>) -> Diagnostic {
+        self.help = Some(help.into());
+        self
+    }
+
+    /// Adds a label under the underline.
+    pub fn with_label(mut self, label: impl Into<String>) -> Diagnostic {
+        self.label = Some(label.into());
+        self
+    }
+
+    /// Adds a related place in the same file.
+    pub fn with_related(mut self, span: SrcSpan, text: impl Into<String>) -> Diagnostic {
+        self.related.push((self.file, span, text.into()));
+        self
+    }
+
+    /// Places the diagnostic (and related places without a file) in a file.
+    pub fn in_file(mut self, file: usize) -> Diagnostic {
+        if self.file.is_none() {
+            self.file = Some(file);
+        }
+        for r in &mut self.related {
+            if r.0.is_none() {
+                r.0 = Some(file);
+            }
+        }
+        self
+    }
+
+    /// Whether this is an error (not a warning).
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+}
+
+/// The loaded sources: paths and texts, by file index.
+#[derive(Clone, Debug, Default)]
+pub struct Sources {
+    files: Vec<(String, String)>,
+}
+
+impl Sources {
+    /// An empty table.
+    pub fn new() -> Sources {
+        Sources::default()
+    }
+
+    /// Adds a source and returns its index.
+    pub fn add(&mut self, path: impl Into<String>, text: impl Into<String>) -> usize {
+        self.files.push((path.into(), text.into()));
+        self.files.len() - 1
+    }
+
+    /// The path and text of a file.
+    pub fn get(&self, file: usize) -> Option<(&str, &str)> {
+        self.files.get(file).map(|(p, t)| (p.as_str(), t.as_str()))
+    }
+
+    /// `path:line:col` (1-based line and column) of a diagnostic's start.
+    pub fn location(&self, d: &Diagnostic) -> Option<String> {
+        let (path, _) = self.get(d.file?)?;
+        let (line, col) = d.span?.start();
+        Some(format!("{path}:{line}:{}", col + 1))
+    }
+
+    /// Renders a diagnostic: a `path:line:col: error: message` line, then the
+    /// source with the offending text underlined, the label and the help.
+    pub fn render(&self, d: &Diagnostic) -> String {
+        let kind = match d.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        };
+        let placed = d
+            .file
+            .and_then(|f| self.get(f).map(|(p, t)| (p, t)))
+            .zip(d.span);
+        let Some(((path, text), span)) = placed else {
+            let mut s = format!("{kind}: {}", d.message);
+            if let Some(h) = &d.help {
+                let _ = write!(s, "\n  help: {h}");
+            }
+            return s;
+        };
+        let range = char_range(text, span);
+        let (line, col) = span.start();
+        let mut out = format!("{path}:{line}:{}: {kind}: {}\n", col + 1, d.message);
+        let report_kind = match d.severity {
+            Severity::Error => ariadne::ReportKind::Error,
+            Severity::Warning => ariadne::ReportKind::Warning,
+        };
+        let config = ariadne::Config::default()
+            .with_color(false)
+            .with_index_type(ariadne::IndexType::Char);
+        let id = path.to_string();
+        let mut report = ariadne::Report::build(report_kind, (id.clone(), range.clone()))
+            .with_config(config)
+            .with_message(&d.message)
+            .with_label(
+                ariadne::Label::new((id.clone(), range))
+                    .with_message(d.label.clone().unwrap_or_else(|| "here".to_string())),
+            );
+        let mut cache = vec![(id.clone(), text.to_string())];
+        for (file, rspan, rtext) in &d.related {
+            let Some((rpath, rsrc)) = file.and_then(|f| self.get(f)) else {
+                continue;
+            };
+            if !cache.iter().any(|(p, _)| p == rpath) {
+                cache.push((rpath.to_string(), rsrc.to_string()));
+            }
+            report = report.with_label(
+                ariadne::Label::new((rpath.to_string(), char_range(rsrc, *rspan)))
+                    .with_message(rtext),
+            );
+        }
+        if let Some(h) = &d.help {
+            report = report.with_help(h);
+        }
+        let mut buf = Vec::new();
+        let written = report.finish().write(ariadne::sources(cache), &mut buf);
+        if written.is_ok() {
+            out.push_str(&String::from_utf8_lossy(&buf));
+        }
+        out
+    }
+
+    /// Renders several diagnostics, errors and warnings in source order.
+    pub fn render_all(&self, diags: &[Diagnostic]) -> String {
+        diags
+            .iter()
+            .map(|d| self.render(d))
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+}
+
+/// The character range a span covers in its text (proc-macro2 columns count characters).
+fn char_range(text: &str, span: SrcSpan) -> std::ops::Range<usize> {
+    let to_offset = |(line, col): (usize, usize)| -> usize {
+        let mut offset = 0;
+        for (i, l) in text.split_inclusive('\n').enumerate() {
+            if i + 1 == line {
+                return offset + col.min(l.chars().count());
+            }
+            offset += l.chars().count();
+        }
+        offset
+    };
+    let lo = to_offset(span.start());
+    let hi = to_offset(span.end()).max(lo + 1);
+    lo..hi
+}

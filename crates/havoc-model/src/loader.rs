@@ -1,0 +1,222 @@
+//! Loading model files: reading, parsing, following imports, resolving `extends`.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use proc_macro2::TokenStream;
+
+use crate::ast::ModelDecl;
+use crate::diag::{Diagnostic, Sources};
+use crate::model::Model;
+use crate::{check, parse};
+
+/// A set of loaded sources and the models they declare.
+#[derive(Default)]
+pub struct Loader {
+    /// The loaded texts, for rendering diagnostics.
+    pub sources: Sources,
+    models: Vec<(usize, ModelDecl)>,
+    by_path: HashMap<PathBuf, usize>,
+    /// Errors met while loading (reading, syntax, imports).
+    pub diagnostics: Vec<Diagnostic>,
+    /// Every file read, for rebuild tracking.
+    pub files_read: Vec<PathBuf>,
+}
+
+impl Loader {
+    /// An empty loader.
+    pub fn new() -> Loader {
+        Loader::default()
+    }
+
+    /// Loads a file and, recursively, its imports. Returns its file index.
+    pub fn load_file(&mut self, path: &Path) -> Option<usize> {
+        let key = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        if let Some(&f) = self.by_path.get(&key) {
+            return Some(f);
+        }
+        let text = match std::fs::read_to_string(path) {
+            Ok(t) => t,
+            Err(e) => {
+                self.diagnostics.push(Diagnostic::unlocated(format!(
+                    "cannot read {}: {e}",
+                    path.display()
+                )));
+                return None;
+            }
+        };
+        self.files_read.push(key.clone());
+        let file = self.sources.add(path.display().to_string(), text.clone());
+        self.by_path.insert(key, file);
+        let (parsed, errors) = parse::parse_source(&text);
+        self.finish_parse(file, parsed, errors, path.parent());
+        Some(file)
+    }
+
+    /// Loads model text that has no file of its own (imports resolve from `base`).
+    pub fn load_str(&mut self, name: &str, text: &str, base: Option<&Path>) -> usize {
+        let file = self.sources.add(name, text);
+        let (parsed, errors) = parse::parse_source(text);
+        self.finish_parse(file, parsed, errors, base);
+        file
+    }
+
+    /// Loads tokens (a macro's input); spans stay the compiler's.
+    pub fn load_tokens(&mut self, name: &str, tokens: TokenStream, base: Option<&Path>) -> usize {
+        let file = self.sources.add(name, String::new());
+        let (parsed, errors) = parse::parse_tokens(tokens);
+        self.finish_parse(file, parsed, errors, base);
+        file
+    }
+
+    fn finish_parse(
+        &mut self,
+        file: usize,
+        parsed: crate::ast::SourceFile,
+        errors: Vec<Diagnostic>,
+        base: Option<&Path>,
+    ) {
+        self.diagnostics
+            .extend(errors.into_iter().map(|d| d.in_file(file)));
+        for import in &parsed.imports {
+            let path = base.map_or_else(|| PathBuf::from(&import.path), |b| b.join(&import.path));
+            if self.load_file(&path).is_none() {
+                if let Some(last) = self.diagnostics.last_mut() {
+                    if last.span.is_none() {
+                        *last = Diagnostic::error(last.message.clone(), import.span).in_file(file);
+                    }
+                }
+            }
+        }
+        for m in parsed.models {
+            self.models.push((file, m));
+        }
+    }
+
+    /// The name of the last model declared in a file: the one a command uses
+    /// unless told otherwise.
+    pub fn main_model(&self, file: usize) -> Option<&str> {
+        self.models
+            .iter()
+            .rev()
+            .find(|(f, _)| *f == file)
+            .map(|(_, m)| m.name.text.as_str())
+    }
+
+    /// The names of every loaded model.
+    pub fn model_names(&self) -> Vec<&str> {
+        self.models
+            .iter()
+            .map(|(_, m)| m.name.text.as_str())
+            .collect()
+    }
+
+    fn find(&self, name: &str) -> Option<&(usize, ModelDecl)> {
+        // The latest declaration wins, so a file may refine an imported model's name.
+        self.models.iter().rev().find(|(_, m)| m.name.text == name)
+    }
+
+    /// Checks a model and its ancestors; every diagnostic of the sources and
+    /// of the check is returned together.
+    pub fn build(&self, name: &str) -> Result<Model, Vec<Diagnostic>> {
+        let mut errors: Vec<Diagnostic> = self
+            .diagnostics
+            .iter()
+            .filter(|d| d.is_error())
+            .cloned()
+            .collect();
+        let Some(start) = self.find(name) else {
+            let mut d = Diagnostic::unlocated(format!("no model named `{name}`"));
+            if !self.models.is_empty() {
+                d = d.with_help(format!("loaded models: {}", self.model_names().join(", ")));
+            }
+            errors.push(d);
+            return Err(errors);
+        };
+        // Walk up the `extends` chain, refusing cycles.
+        let mut chain: Vec<(usize, &ModelDecl)> = vec![(start.0, &start.1)];
+        let mut current = &start.1;
+        while let Some(parent) = &current.extends {
+            if chain.iter().any(|(_, m)| m.name.text == parent.text) {
+                let file = chain.last().map_or(0, |c| c.0);
+                let cycle: Vec<&str> = chain
+                    .iter()
+                    .rev()
+                    .map(|(_, m)| m.name.text.as_str())
+                    .chain([parent.text.as_str()])
+                    .collect();
+                errors.push(
+                    Diagnostic::error(
+                        format!("`extends` forms a cycle: {}", cycle.join(" -> ")),
+                        parent.span,
+                    )
+                    .in_file(file),
+                );
+                return Err(errors);
+            }
+            match self.find(&parent.text) {
+                Some((f, decl)) => {
+                    chain.push((*f, decl));
+                    current = decl;
+                }
+                None => {
+                    let file = chain.last().map_or(0, |c| c.0);
+                    let mut d = Diagnostic::error(
+                        format!(
+                            "model `{}` extends `{}`, which is not loaded",
+                            current.name.text, parent.text
+                        ),
+                        parent.span,
+                    )
+                    .with_label("no such model");
+                    let names = self.model_names();
+                    d = match crate::suggest::closest(&parent.text, names.iter().copied()) {
+                        Some(s) => d.with_help(format!("did you mean `{s}`?")),
+                        None => d.with_help(
+                            "import the file that declares it: `import \"parent.havoc\";`",
+                        ),
+                    };
+                    errors.push(d.in_file(file));
+                    return Err(errors);
+                }
+            }
+        }
+        chain.reverse();
+        if !errors.is_empty() {
+            // Syntax errors already: still report the check's errors of the parts that parsed.
+            if let Err(more) = check::check(&chain) {
+                errors.extend(more);
+            }
+            return Err(errors);
+        }
+        check::check(&chain)
+    }
+}
+
+/// Loads a file and checks a model of it (its last model unless `name` is given).
+/// The loader comes back either way, for rendering diagnostics.
+pub fn load_model(path: &Path, name: Option<&str>) -> (Loader, Result<Model, Vec<Diagnostic>>) {
+    let mut loader = Loader::new();
+    let Some(file) = loader.load_file(path) else {
+        let errs = loader.diagnostics.clone();
+        return (loader, Err(errs));
+    };
+    let chosen = match name {
+        Some(n) => n.to_string(),
+        None => match loader.main_model(file) {
+            Some(n) => n.to_string(),
+            None => {
+                let mut errs: Vec<Diagnostic> = loader.diagnostics.clone();
+                if errs.is_empty() {
+                    errs.push(Diagnostic::unlocated(format!(
+                        "{} declares no model",
+                        path.display()
+                    )));
+                }
+                return (loader, Err(errs));
+            }
+        },
+    };
+    let result = loader.build(&chosen);
+    (loader, result)
+}

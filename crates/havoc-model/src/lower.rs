@@ -1,0 +1,214 @@
+//! Lowering values: units to SI factors, names to parameters, with dimension checks.
+
+use crate::ast::{BinOp, Value, ValueExpr};
+use crate::diag::Diagnostic;
+use crate::expr::{Expr, Func};
+use crate::model::Param;
+use crate::units::{self, Dim};
+
+/// Turns written values into SI expressions over a parameter list.
+pub struct Lowerer<'a> {
+    /// The parameters names may refer to (empty where only constants are allowed).
+    pub params: &'a [Param],
+    /// Whether parameters may be named (false for parameter defaults and ranges).
+    pub allow_params: bool,
+}
+
+/// An example unit for a dimension, for messages (`N/m` for a stiffness).
+pub fn example_unit(dim: Dim) -> String {
+    units::KINDS
+        .iter()
+        .find(|k| k.dim == dim)
+        .map(|k| {
+            if k.display_unit.is_empty() {
+                "no unit".to_string()
+            } else {
+                k.display_unit.to_string()
+            }
+        })
+        .unwrap_or_else(|| dim.to_string())
+}
+
+fn describe(dim: Dim) -> String {
+    match units::KINDS.iter().find(|k| k.dim == dim) {
+        Some(k) if k.name == "ratio" => "a pure number".to_string(),
+        Some(k) => format!("a {} ({})", k.name.replace('_', " "), k.display_unit),
+        None => format!("of dimension {dim}"),
+    }
+}
+
+impl Lowerer<'_> {
+    /// Lowers a value and checks that its dimension is `want`; `what` names the
+    /// value for the message (`the stiffness of link wrist`).
+    pub fn lower_as(&self, v: &Value, want: Dim, what: &str) -> Result<Expr, Diagnostic> {
+        let (e, dim) = self.lower(v)?;
+        if units::compatible(want, dim) {
+            return Ok(e);
+        }
+        let has_unit = contains_unit_or_param(v);
+        let d = if dim == Dim::NONE && !has_unit {
+            Diagnostic::error(
+                format!("{what} needs a unit: expected {}", describe(want)),
+                v.span,
+            )
+            .with_label("no unit")
+            .with_help(format!(
+                "write the unit after the number, as in `1.0 {}`",
+                example_unit(want)
+            ))
+        } else {
+            Diagnostic::error(
+                format!(
+                    "{what} has the wrong unit: expected {}, found {}",
+                    describe(want),
+                    describe(dim)
+                ),
+                v.span,
+            )
+            .with_label(format!("this is {}", describe(dim)))
+        };
+        Err(d)
+    }
+
+    /// Lowers a value to an SI expression and its dimension.
+    pub fn lower(&self, v: &Value) -> Result<(Expr, Dim), Diagnostic> {
+        match &v.expr {
+            ValueExpr::Number { value, unit } => {
+                let (factor, dim) = match unit {
+                    None => (1.0, Dim::NONE),
+                    Some(u) => {
+                        let mut factor = 1.0;
+                        let mut dim = Dim::NONE;
+                        for (sym, p) in &u.factors {
+                            let unit = units::lookup(&sym.text).ok_or_else(|| {
+                                Diagnostic::error(format!("unknown unit `{}`", sym.text), sym.span)
+                            })?;
+                            factor *= unit.factor.powi(i32::from(*p));
+                            dim = dim.mul(unit.dim.powi(*p));
+                        }
+                        (factor, dim)
+                    }
+                };
+                let si = value * factor;
+                if !si.is_finite() {
+                    return Err(Diagnostic::error(
+                        format!("the number {value} is too large to represent"),
+                        v.span,
+                    ));
+                }
+                Ok((Expr::Const(si), dim))
+            }
+            ValueExpr::Ident(n) => {
+                if n.text == "pi" {
+                    return Ok((Expr::Const(std::f64::consts::PI), Dim::NONE));
+                }
+                let found = self.params.iter().position(|p| p.name == n.text);
+                match found {
+                    Some(i) if self.allow_params => Ok((Expr::Param(i), self.params[i].kind.dim)),
+                    Some(_) => Err(Diagnostic::error(
+                        format!("`{}` is a parameter; here only a constant value is allowed", n.text),
+                        n.span,
+                    )),
+                    None if !self.allow_params => Err(Diagnostic::error(
+                        format!("`{}` is not a number with a unit; a parameter's default and range must be constants", n.text),
+                        n.span,
+                    )),
+                    None => {
+                        let names: Vec<&str> = self.params.iter().map(|p| p.name.as_str()).collect();
+                        let mut d = Diagnostic::error(format!("unknown parameter `{}`", n.text), n.span)
+                            .with_label("not a parameter of this model");
+                        if let Some(s) = crate::suggest::closest(&n.text, names.iter().copied()) {
+                            d = d.with_help(format!("did you mean `{s}`?"));
+                        } else if units::lookup(&n.text).is_some() {
+                            d = d.with_help("a unit follows a number, as in `2 kg`");
+                        }
+                        Err(d)
+                    }
+                }
+            }
+            ValueExpr::Neg(a) => {
+                let (e, d) = self.lower(a)?;
+                Ok((Expr::neg(e), d))
+            }
+            ValueExpr::Binary(op, a, b) => {
+                let (ea, da) = self.lower(a)?;
+                let (eb, db) = self.lower(b)?;
+                match op {
+                    BinOp::Add | BinOp::Sub => {
+                        if da != db && !(da.same_mlt(db) && da != Dim::ANGLE && db != Dim::ANGLE) {
+                            return Err(Diagnostic::error(
+                                format!(
+                                    "cannot {} {} and {}",
+                                    if *op == BinOp::Add { "add" } else { "subtract" },
+                                    describe(da),
+                                    describe(db)
+                                ),
+                                v.span,
+                            ));
+                        }
+                        let e = if *op == BinOp::Add {
+                            Expr::add(ea, eb)
+                        } else {
+                            Expr::sub(ea, eb)
+                        };
+                        Ok((e, da))
+                    }
+                    BinOp::Mul => Ok((Expr::mul(ea, eb), da.mul(db))),
+                    BinOp::Div => Ok((Expr::div(ea, eb), da.div(db))),
+                }
+            }
+            ValueExpr::Call(name, arg) => {
+                let func = Func::named(&name.text).ok_or_else(|| {
+                    let known: Vec<&str> = Func::ALL.iter().map(|(_, n)| *n).collect();
+                    Diagnostic::error(format!("unknown function `{}`", name.text), name.span)
+                        .with_help(format!("known functions: {}", known.join(", ")))
+                })?;
+                let (e, d) = self.lower(arg)?;
+                let dim = match func {
+                    Func::Sin | Func::Cos | Func::Tan => {
+                        if d != Dim::ANGLE {
+                            return Err(Diagnostic::error(
+                                format!("`{}` takes an angle, found {}", name.text, describe(d)),
+                                arg.span,
+                            )
+                            .with_help("give the angle a unit, as in `30 deg`"));
+                        }
+                        Dim::NONE
+                    }
+                    Func::Sqrt => d.sqrt().ok_or_else(|| {
+                        Diagnostic::error(
+                            format!("the square root of {} has no unit", describe(d)),
+                            arg.span,
+                        )
+                    })?,
+                    Func::Exp | Func::Ln => {
+                        if d != Dim::NONE {
+                            return Err(Diagnostic::error(
+                                format!(
+                                    "`{}` takes a pure number, found {}",
+                                    name.text,
+                                    describe(d)
+                                ),
+                                arg.span,
+                            ));
+                        }
+                        Dim::NONE
+                    }
+                    Func::Abs => d,
+                };
+                Ok((Expr::call(func, e), dim))
+            }
+        }
+    }
+}
+
+/// Whether a value mentions a unit or a parameter anywhere (a bare `3` does not).
+fn contains_unit_or_param(v: &Value) -> bool {
+    match &v.expr {
+        ValueExpr::Number { unit, .. } => unit.is_some(),
+        ValueExpr::Ident(n) => n.text != "pi",
+        ValueExpr::Neg(a) => contains_unit_or_param(a),
+        ValueExpr::Binary(_, a, b) => contains_unit_or_param(a) || contains_unit_or_param(b),
+        ValueExpr::Call(_, a) => contains_unit_or_param(a),
+    }
+}

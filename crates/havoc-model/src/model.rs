@@ -1,0 +1,324 @@
+//! The checked model: names resolved, values as SI expressions in the parameters.
+
+use crate::diag::Diagnostic;
+use crate::expr::Expr;
+use crate::span::SrcSpan;
+use crate::units::{self, Kind};
+
+/// A source location: a file index and a span.
+#[derive(Clone, Copy, Debug)]
+pub struct Loc {
+    /// The file (index into the loader's sources).
+    pub file: usize,
+    /// The range in it.
+    pub span: SrcSpan,
+}
+
+impl Loc {
+    /// An error at this location.
+    pub fn error(self, message: impl Into<String>) -> Diagnostic {
+        Diagnostic::error(message, self.span).in_file(self.file)
+    }
+}
+
+/// A named parameter.
+#[derive(Clone, Debug)]
+pub struct Param {
+    /// Its name.
+    pub name: String,
+    /// Its quantity kind.
+    pub kind: Kind,
+    /// Its default value (SI).
+    pub default: f64,
+    /// Its allowed range (SI, inclusive).
+    pub range: Option<(f64, f64)>,
+    /// Fixed parameters are constants of the model and cannot be set.
+    pub fixed: bool,
+    /// Where it was declared.
+    pub loc: Loc,
+}
+
+impl Param {
+    /// The value formatted in the kind's display unit.
+    pub fn format(&self, value: f64) -> String {
+        units::format_in_kind(value, self.kind)
+    }
+}
+
+/// An axis of motion or a fixed direction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axis {
+    /// Horizontal.
+    X,
+    /// Vertical.
+    Y,
+}
+
+/// What a degree of freedom is.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DofKind {
+    /// A point mass along an axis.
+    Mass(Axis),
+    /// A massless junction along an axis.
+    Node(Axis),
+    /// A body's centre-of-mass x (body index).
+    BodyX(usize),
+    /// A body's centre-of-mass y.
+    BodyY(usize),
+    /// A body's rotation (rad, counter-clockwise).
+    BodyRot(usize),
+}
+
+/// A degree of freedom.
+#[derive(Clone, Debug)]
+pub struct Dof {
+    /// Its name (`xw`, or a body's DOF name such as `ux` or `upper_arm.x`).
+    pub name: String,
+    /// What it is.
+    pub kind: DofKind,
+    /// Its mass, for point masses.
+    pub mass: Option<Expr>,
+}
+
+/// A planar rigid body.
+#[derive(Clone, Debug)]
+pub struct Body {
+    /// Its name.
+    pub name: String,
+    /// Its mass.
+    pub mass: Expr,
+    /// Its rotary inertia about the centre of mass.
+    pub inertia: Expr,
+    /// Its axis angle from +x at the posture.
+    pub axis: Expr,
+    /// Named points: (name, offset along the axis, offset across it).
+    pub points: Vec<(String, Expr, Expr)>,
+    /// Its DOFs: x, y, rotation.
+    pub dofs: [usize; 3],
+}
+
+/// A point elements and forces attach to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Point {
+    /// The fixed frame (the trunk).
+    Ground,
+    /// The prescribed input motion (the handle).
+    Input,
+    /// A point mass or node, by DOF index.
+    Dof(usize),
+    /// A body's centre of mass.
+    BodyCentre(usize),
+    /// A named point of a body: (body, point).
+    BodyPoint(usize, usize),
+}
+
+/// A direction an element or force acts along, fixed at the posture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    /// +x.
+    X,
+    /// +y.
+    Y,
+    /// Along a body's axis.
+    Along(usize),
+    /// Across a body's axis (its axis turned by +90°).
+    Across(usize),
+}
+
+/// What an element couples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coupling {
+    /// A translational element between two points along a direction.
+    Linear(Point, Point, Direction),
+    /// A torsional element between two rotations (`None` is the ground).
+    Torsion(Option<usize>, Option<usize>),
+}
+
+/// A spring and/or damper.
+#[derive(Clone, Debug)]
+pub struct Element {
+    /// Its name.
+    pub name: String,
+    /// What it couples.
+    pub coupling: Coupling,
+    /// Its stiffness, if it has a spring.
+    pub k: Option<Expr>,
+    /// Its damping, if it has a damper.
+    pub c: Option<Expr>,
+    /// Where it was declared.
+    pub loc: Loc,
+}
+
+/// A constant force (a dead load: its direction does not turn with the body).
+#[derive(Clone, Debug)]
+pub struct Force {
+    /// Where it acts.
+    pub point: Point,
+    /// Its magnitude along the direction.
+    pub magnitude: Expr,
+    /// Its direction.
+    pub direction: Direction,
+}
+
+/// A named set of preload forces.
+#[derive(Clone, Debug)]
+pub struct Preload {
+    /// Its name.
+    pub name: String,
+    /// Its forces.
+    pub forces: Vec<Force>,
+}
+
+/// The motion an output measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Motion {
+    /// A DOF.
+    Dof(usize),
+    /// A body point's motion along an axis: (body, point, axis).
+    BodyPoint(usize, usize, Axis),
+}
+
+/// A named response ratio.
+#[derive(Clone, Debug)]
+pub struct Output {
+    /// Its name.
+    pub name: String,
+    /// The motion over the input's motion.
+    pub motion: Motion,
+}
+
+/// What a value must satisfy once the parameters are known.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Rule {
+    /// Finite.
+    Finite,
+    /// Finite and > 0.
+    Positive,
+    /// Finite and >= 0.
+    NonNegative,
+}
+
+/// A value to check at every parameter set.
+#[derive(Clone, Debug)]
+pub struct ValueCheck {
+    /// The value.
+    pub expr: Expr,
+    /// The rule.
+    pub rule: Rule,
+    /// What the value is, for the message (`the mass of xw`).
+    pub what: String,
+    /// Where it was written.
+    pub loc: Loc,
+}
+
+/// The input: a prescribed motion.
+#[derive(Clone, Debug)]
+pub struct Input {
+    /// Its name.
+    pub name: String,
+    /// Its axis.
+    pub axis: Axis,
+}
+
+/// A checked model.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// Its name.
+    pub name: String,
+    /// Its doc comment.
+    pub doc: String,
+    /// The chain of models it extends, root first, itself last.
+    pub lineage: Vec<String>,
+    /// Its parameters.
+    pub params: Vec<Param>,
+    /// Its input, if it has one.
+    pub input: Option<Input>,
+    /// Its DOFs, in declaration order (parents first).
+    pub dofs: Vec<Dof>,
+    /// Its rigid bodies.
+    pub bodies: Vec<Body>,
+    /// Its springs and dampers.
+    pub elements: Vec<Element>,
+    /// Its preloads.
+    pub preloads: Vec<Preload>,
+    /// Its outputs.
+    pub outputs: Vec<Output>,
+    /// Values to check at each parameter set.
+    pub checks: Vec<ValueCheck>,
+}
+
+impl Model {
+    /// The index of the parameter with this name.
+    pub fn param_index(&self, name: &str) -> Option<usize> {
+        self.params.iter().position(|p| p.name == name)
+    }
+
+    /// The default parameter values (SI).
+    pub fn defaults(&self) -> Vec<f64> {
+        self.params.iter().map(|p| p.default).collect()
+    }
+
+    /// The parameter names.
+    pub fn param_names(&self) -> Vec<String> {
+        self.params.iter().map(|p| p.name.clone()).collect()
+    }
+
+    /// The DOF names in order.
+    pub fn dof_names(&self) -> Vec<String> {
+        self.dofs.iter().map(|d| d.name.clone()).collect()
+    }
+
+    /// Whether DOF `i` is massless (a junction node).
+    pub fn is_massless(&self, i: usize) -> bool {
+        matches!(self.dofs[i].kind, DofKind::Node(_))
+    }
+
+    /// Checks the values at a parameter set: ranges and physical rules.
+    /// Returns every violation, each located where the value was written.
+    pub fn validate(&self, values: &[f64]) -> Vec<Diagnostic> {
+        let mut out = Vec::new();
+        for (p, &v) in self.params.iter().zip(values) {
+            if !v.is_finite() {
+                out.push(
+                    p.loc
+                        .error(format!("parameter `{}` is {v}; it must be finite", p.name)),
+                );
+                continue;
+            }
+            if let Some((lo, hi)) = p.range {
+                if v < lo || v > hi {
+                    out.push(p.loc.error(format!(
+                        "parameter `{}` = {} is outside its range {} ..= {}",
+                        p.name,
+                        p.format(v),
+                        p.format(lo),
+                        p.format(hi)
+                    )));
+                }
+            }
+        }
+        if !out.is_empty() {
+            return out;
+        }
+        for c in &self.checks {
+            let v = c.expr.eval(values);
+            let ok = match c.rule {
+                Rule::Finite => v.is_finite(),
+                Rule::Positive => v.is_finite() && v > 0.0,
+                Rule::NonNegative => v.is_finite() && v >= 0.0,
+            };
+            if !ok {
+                let want = match c.rule {
+                    Rule::Finite => "finite",
+                    Rule::Positive => "finite and positive",
+                    Rule::NonNegative => "finite and not negative",
+                };
+                out.push(
+                    c.loc
+                        .error(format!("{} is {v} (SI); it must be {want}", c.what)),
+                );
+            }
+        }
+        out
+    }
+}

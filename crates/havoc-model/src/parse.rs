@@ -1,0 +1,880 @@
+//! The parser: Rust tokens (via proc-macro2) to the syntax tree (via syn).
+//!
+//! One grammar serves `.havoc` files (tokenised at run time) and inline
+//! `model! { ... }` input (tokens from the compiler). Statements are split on
+//! `;` and on closing braces before they are parsed, so one bad statement does
+//! not hide the errors of the next: every syntax error of a file comes back.
+
+use std::str::FromStr;
+
+use proc_macro2::{Delimiter, Span, TokenStream, TokenTree};
+use syn::parse::{ParseStream, Parser};
+use syn::{Ident, LitFloat, LitInt, LitStr, Token};
+
+use crate::ast::*;
+use crate::diag::Diagnostic;
+use crate::span::{Name, SrcSpan};
+use crate::units;
+
+/// Words of the grammar that may follow a value and so are never units.
+const AFTER_VALUE_KEYWORDS: &[&str] = &["fixed", "along", "across"];
+
+/// Parses model source text. Syntax errors are returned together with
+/// whatever parsed cleanly.
+pub fn parse_source(text: &str) -> (SourceFile, Vec<Diagnostic>) {
+    match TokenStream::from_str(text) {
+        Ok(tokens) => parse_tokens(tokens),
+        Err(e) => {
+            let span = e.span();
+            let diag = Diagnostic::error(
+                format!("cannot read this as tokens: {e}"),
+                SrcSpan::single(span),
+            )
+            .with_help("check for an unclosed bracket, brace, parenthesis or string");
+            (SourceFile::default(), vec![diag])
+        }
+    }
+}
+
+/// Parses a token stream (a file's tokens or a macro's input).
+pub fn parse_tokens(tokens: TokenStream) -> (SourceFile, Vec<Diagnostic>) {
+    let mut file = SourceFile::default();
+    let mut errors = Vec::new();
+    for chunk in split_statements(tokens) {
+        let last = chunk.last_span;
+        match parse_item.parse2(chunk.tokens) {
+            Ok(Item::Import(i)) => file.imports.push(i),
+            Ok(Item::Model(m, errs)) => {
+                file.models.push(m);
+                errors.extend(errs);
+            }
+            Err(e) => errors.extend(from_syn(e, last)),
+        }
+    }
+    (file, errors)
+}
+
+/// Parses one value expression (as given on a command line, `37 deg`).
+pub fn parse_value_str(text: &str) -> Result<Value, Diagnostic> {
+    let tokens = TokenStream::from_str(text).map_err(|e| {
+        Diagnostic::error(
+            format!("cannot read `{text}`: {e}"),
+            SrcSpan::single(e.span()),
+        )
+    })?;
+    let last = tokens
+        .clone()
+        .into_iter()
+        .last()
+        .map_or_else(Span::call_site, |t| t.span());
+    parse_value_all.parse2(tokens).map_err(|e| {
+        from_syn(e, last)
+            .into_iter()
+            .next()
+            .unwrap_or_else(|| Diagnostic::error("bad value", SrcSpan::single(last)))
+    })
+}
+
+fn parse_value_all(input: ParseStream) -> syn::Result<Value> {
+    if input.is_empty() {
+        return Err(input.error("expected a value"));
+    }
+    let v = parse_value(input)?;
+    if !input.is_empty() {
+        return Err(input.error("unexpected text after the value"));
+    }
+    Ok(v)
+}
+
+/// Converts a syn error to diagnostics; end-of-input errors, which syn places
+/// at the call site, are moved to the last token of the statement.
+fn from_syn(e: syn::Error, last: Span) -> Vec<Diagnostic> {
+    e.into_iter()
+        .map(|err| {
+            let span = err.span();
+            let span = if span.start().line == 0 { last } else { span };
+            let mut msg = err.to_string();
+            if msg.starts_with("unexpected end of input") {
+                msg = format!("{msg} (the statement ends too early)");
+            }
+            Diagnostic::error(msg, SrcSpan::single(span))
+        })
+        .collect()
+}
+
+struct Chunk {
+    tokens: TokenStream,
+    last_span: Span,
+}
+
+/// Splits a token stream into statements: each ends at a `;` (dropped) or at
+/// a brace group (kept, and a `;` right after it is dropped).
+fn split_statements(tokens: TokenStream) -> Vec<Chunk> {
+    let mut chunks = Vec::new();
+    let mut current: Vec<TokenTree> = Vec::new();
+    let mut last_span = Span::call_site();
+    let mut after_brace = false;
+    for tt in tokens {
+        let is_semi = matches!(&tt, TokenTree::Punct(p) if p.as_char() == ';');
+        if is_semi {
+            if after_brace && current.is_empty() {
+                after_brace = false;
+                continue;
+            }
+            last_span = tt.span();
+            chunks.push(Chunk {
+                tokens: current.drain(..).collect(),
+                last_span,
+            });
+            after_brace = false;
+            continue;
+        }
+        after_brace = false;
+        let is_brace = matches!(&tt, TokenTree::Group(g) if g.delimiter() == Delimiter::Brace);
+        last_span = tt.span();
+        current.push(tt);
+        if is_brace {
+            chunks.push(Chunk {
+                tokens: current.drain(..).collect(),
+                last_span,
+            });
+            after_brace = true;
+        }
+    }
+    if !current.is_empty() {
+        chunks.push(Chunk {
+            tokens: current.into_iter().collect(),
+            last_span,
+        });
+    }
+    chunks
+}
+
+enum Item {
+    Import(Import),
+    Model(ModelDecl, Vec<Diagnostic>),
+}
+
+fn keyword(input: ParseStream) -> syn::Result<Ident> {
+    let ident: Ident = input.parse()?;
+    Ok(ident)
+}
+
+fn expect_word(input: ParseStream, word: &str) -> syn::Result<Ident> {
+    let span = input.span();
+    match input.parse::<Ident>() {
+        Ok(id) if id == word => Ok(id),
+        Ok(id) => Err(syn::Error::new(
+            id.span(),
+            format!("expected `{word}`, found `{id}`"),
+        )),
+        Err(_) => Err(syn::Error::new(span, format!("expected `{word}`"))),
+    }
+}
+
+fn name(input: ParseStream, what: &str) -> syn::Result<Name> {
+    if input.is_empty() {
+        return Err(input.error(format!("expected {what}")));
+    }
+    let span = input.span();
+    input
+        .parse::<Ident>()
+        .map(|i| Name::from_ident(&i))
+        .map_err(|_| syn::Error::new(span, format!("expected {what}")))
+}
+
+fn parse_item(input: ParseStream) -> syn::Result<Item> {
+    let attrs = input.call(syn::Attribute::parse_outer)?;
+    let mut doc = Vec::new();
+    for a in &attrs {
+        if let syn::Meta::NameValue(nv) = &a.meta {
+            if nv.path.is_ident("doc") {
+                if let syn::Expr::Lit(syn::ExprLit {
+                    lit: syn::Lit::Str(s),
+                    ..
+                }) = &nv.value
+                {
+                    doc.push(s.value().trim().to_string());
+                }
+            }
+        }
+    }
+    let kw = keyword(input).map_err(|e| {
+        syn::Error::new(
+            e.span(),
+            "expected `model NAME { ... }` or `import \"FILE\";`",
+        )
+    })?;
+    match kw.to_string().as_str() {
+        "import" => {
+            let path: LitStr = input
+                .parse()
+                .map_err(|e| syn::Error::new(e.span(), "expected a file name in quotes"))?;
+            expect_end(input)?;
+            Ok(Item::Import(Import {
+                path: path.value(),
+                span: SrcSpan::single(path.span()),
+            }))
+        }
+        "model" => {
+            let name = name(input, "a model name")?;
+            let extends = if input.peek(Ident) {
+                expect_word(input, "extends")?;
+                Some(self::name(input, "the name of the model to extend")?)
+            } else {
+                None
+            };
+            let content;
+            syn::braced!(content in input);
+            let body: TokenStream = content.parse()?;
+            expect_end(input)?;
+            let mut stmts = Vec::new();
+            let mut errors = Vec::new();
+            for chunk in split_statements(body) {
+                let last = chunk.last_span;
+                match parse_stmt.parse2(chunk.tokens) {
+                    Ok(s) => stmts.push(s),
+                    Err(e) => errors.extend(from_syn(e, last)),
+                }
+            }
+            Ok(Item::Model(
+                ModelDecl {
+                    doc: doc.join("\n"),
+                    name,
+                    extends,
+                    stmts,
+                },
+                errors,
+            ))
+        }
+        other => Err(syn::Error::new(
+            kw.span(),
+            format!("expected `model` or `import`, found `{other}`"),
+        )),
+    }
+}
+
+fn expect_end(input: ParseStream) -> syn::Result<()> {
+    if input.is_empty() {
+        Ok(())
+    } else {
+        Err(input.error("unexpected text here; a `;` may be missing before it"))
+    }
+}
+
+fn parse_stmt(input: ParseStream) -> syn::Result<Stmt> {
+    let kw = keyword(input).map_err(|e| syn::Error::new(e.span(), "expected a statement (param, input, mass, node, body, link, spring, damper, torsion, preload, output, without)"))?;
+    let stmt = match kw.to_string().as_str() {
+        "param" => Stmt::Param(parse_param(input)?),
+        "input" => {
+            let name = name(input, "the input's name")?;
+            let axis = parse_opt_axis(input)?;
+            Stmt::Input(InputDecl { name, axis })
+        }
+        "mass" => {
+            let name = name(input, "the mass's name")?;
+            let axis = parse_opt_axis(input)?;
+            input.parse::<Token![=]>()?;
+            let value = parse_value(input)?;
+            Stmt::Mass(MassDecl { name, axis, value })
+        }
+        "node" => {
+            let mut nodes = Vec::new();
+            loop {
+                let name = name(input, "a node name")?;
+                let axis = parse_opt_axis(input)?;
+                nodes.push(NodeDecl { name, axis });
+                if input.is_empty() {
+                    break;
+                }
+                input.parse::<Token![,]>()?;
+            }
+            Stmt::Node(nodes)
+        }
+        "body" => Stmt::Body(parse_body(input, kw.span())?),
+        "link" => Stmt::Element(parse_element(input, ElementKind::Link, kw.span())?),
+        "spring" => Stmt::Element(parse_element(input, ElementKind::Spring, kw.span())?),
+        "damper" => Stmt::Element(parse_element(input, ElementKind::Damper, kw.span())?),
+        "torsion" => Stmt::Element(parse_element(input, ElementKind::Torsion, kw.span())?),
+        "preload" => Stmt::Preload(parse_preload(input)?),
+        "output" => Stmt::Output(parse_output(input)?),
+        "without" => {
+            let mut names = vec![name(input, "the name of an element or output to remove")?];
+            while !input.is_empty() {
+                input.parse::<Token![,]>()?;
+                names.push(name(input, "the name of an element or output to remove")?);
+            }
+            Stmt::Without(names)
+        }
+        other => {
+            return Err(syn::Error::new(
+                kw.span(),
+                format!("unknown statement `{other}`; expected param, input, mass, node, body, link, spring, damper, torsion, preload, output or without"),
+            ))
+        }
+    };
+    expect_end(input)?;
+    Ok(stmt)
+}
+
+fn parse_opt_axis(input: ParseStream) -> syn::Result<Option<Name>> {
+    if input.peek(Token![:]) {
+        input.parse::<Token![:]>()?;
+        Ok(Some(name(input, "an axis (`x` or `y`)")?))
+    } else {
+        Ok(None)
+    }
+}
+
+fn parse_param(input: ParseStream) -> syn::Result<ParamDecl> {
+    let name = name(input, "the parameter's name")?;
+    input.parse::<Token![:]>()?;
+    let kind = self::name(
+        input,
+        "a quantity kind (such as stiffness, damping, mass, angle)",
+    )?;
+    input.parse::<Token![=]>()?;
+    let default = parse_value(input)?;
+    let range = if input.peek(Token![in]) {
+        input.parse::<Token![in]>()?;
+        let lo = parse_value(input)?;
+        input
+            .parse::<Token![..=]>()
+            .map_err(|e| syn::Error::new(e.span(), "expected `..=` between the range's ends"))?;
+        let hi = parse_value(input)?;
+        Some((lo, hi))
+    } else {
+        None
+    };
+    let fixed = if input.peek(Ident) {
+        expect_word(input, "fixed")?;
+        true
+    } else {
+        false
+    };
+    Ok(ParamDecl {
+        name,
+        kind,
+        default,
+        range,
+        fixed,
+    })
+}
+
+fn parse_body(input: ParseStream, kw: Span) -> syn::Result<BodyDecl> {
+    let name = name(input, "the body's name")?;
+    let dof_names = if input.peek(syn::token::Paren) {
+        let inner;
+        syn::parenthesized!(inner in input);
+        let names = inner.parse_terminated(<Ident as syn::parse::Parse>::parse, Token![,])?;
+        let names: Vec<Name> = names.iter().map(Name::from_ident).collect();
+        match <[Name; 3]>::try_from(names) {
+            Ok(arr) => Some(arr),
+            Err(_) => {
+                return Err(syn::Error::new(
+                    name.span.lo,
+                    "a body names three DOFs: (x, y, rotation)",
+                ))
+            }
+        }
+    } else {
+        None
+    };
+    let content;
+    let brace = syn::braced!(content in input);
+    let inner: TokenStream = content.parse()?;
+    let mut props = Vec::new();
+    let mut errors: Option<syn::Error> = None;
+    for chunk in split_statements(inner) {
+        let last = chunk.last_span;
+        match parse_body_prop.parse2(chunk.tokens) {
+            Ok(p) => props.push(p),
+            Err(e) => {
+                let e = if e.span().start().line == 0 {
+                    syn::Error::new(last, e.to_string())
+                } else {
+                    e
+                };
+                match &mut errors {
+                    Some(all) => all.combine(e),
+                    None => errors = Some(e),
+                }
+            }
+        }
+    }
+    if let Some(e) = errors {
+        return Err(e);
+    }
+    Ok(BodyDecl {
+        name,
+        dof_names,
+        props,
+        span: SrcSpan {
+            lo: kw,
+            hi: brace.span.close(),
+        },
+    })
+}
+
+fn parse_body_prop(input: ParseStream) -> syn::Result<BodyProp> {
+    let kw = keyword(input).map_err(|e| {
+        syn::Error::new(
+            e.span(),
+            "expected a body property: mass, inertia, axis or point",
+        )
+    })?;
+    let kw_name = Name::from_ident(&kw);
+    let prop = match kw.to_string().as_str() {
+        "mass" | "inertia" | "axis" => {
+            input.parse::<Token![=]>()?;
+            let v = parse_value(input)?;
+            match kw.to_string().as_str() {
+                "mass" => BodyProp::Mass(kw_name, v),
+                "inertia" => BodyProp::Inertia(kw_name, v),
+                _ => BodyProp::Axis(kw_name, v),
+            }
+        }
+        "point" => {
+            let name = name(input, "the point's name")?;
+            input.parse::<Token![=]>()?;
+            let along = parse_value(input)?;
+            let across = if input.peek(Token![,]) {
+                input.parse::<Token![,]>()?;
+                Some(parse_value(input)?)
+            } else {
+                None
+            };
+            BodyProp::Point {
+                name,
+                along,
+                across,
+            }
+        }
+        other => {
+            return Err(syn::Error::new(
+                kw.span(),
+                format!("unknown body property `{other}`; expected mass, inertia, axis or point"),
+            ))
+        }
+    };
+    expect_end(input)?;
+    Ok(prop)
+}
+
+fn parse_end(input: ParseStream) -> syn::Result<EndRef> {
+    let first = name(
+        input,
+        "a point: ground, a mass, a node, the input, or body.point",
+    )?;
+    let mut span = first.span;
+    let mut path = vec![first];
+    if input.peek(Token![.]) {
+        input.parse::<Token![.]>()?;
+        let second = name(input, "a point name after `.`")?;
+        span = span.to(second.span);
+        path.push(second);
+    }
+    Ok(EndRef { path, span })
+}
+
+fn parse_direction(input: ParseStream) -> syn::Result<Option<Direction>> {
+    if !input.peek(Ident) {
+        return Ok(None);
+    }
+    let fork = input.fork();
+    let word: Ident = fork.parse()?;
+    match word.to_string().as_str() {
+        "along" => {
+            input.parse::<Ident>()?;
+            Ok(Some(Direction::Along(name(
+                input,
+                "a direction after `along` (x, y or a body)",
+            )?)))
+        }
+        "across" => {
+            input.parse::<Ident>()?;
+            Ok(Some(Direction::Across(name(
+                input,
+                "a body after `across`",
+            )?)))
+        }
+        other => Err(syn::Error::new(
+            word.span(),
+            format!("expected `along` or `across`, found `{other}`"),
+        )),
+    }
+}
+
+fn parse_element(input: ParseStream, kind: ElementKind, kw: Span) -> syn::Result<ElementDecl> {
+    let name = name(input, "the element's name")?;
+    input.parse::<Token![:]>()?;
+    let a = parse_end(input)?;
+    let dash = input.span();
+    if !(input.peek(Token![-]) && input.peek2(Token![-])) {
+        return Err(syn::Error::new(dash, "expected `--` between the two ends"));
+    }
+    input.parse::<Token![-]>()?;
+    input.parse::<Token![-]>()?;
+    let b = parse_end(input)?;
+    let dir = parse_direction(input)?;
+    let mut k = None;
+    let mut c = None;
+    let end_span;
+    if input.peek(syn::token::Brace) {
+        let content;
+        let brace = syn::braced!(content in input);
+        end_span = brace.span.close();
+        while !content.is_empty() {
+            let key = self::name(&content, "`k` or `c`")?;
+            content.parse::<Token![=]>()?;
+            let v = parse_value(&content)?;
+            let slot =
+                match key.text.as_str() {
+                    "k" => &mut k,
+                    "c" => &mut c,
+                    other => return Err(syn::Error::new(
+                        key.span.lo,
+                        format!(
+                            "unknown property `{other}`; expected `k` (stiffness) or `c` (damping)"
+                        ),
+                    )),
+                };
+            if slot.is_some() {
+                return Err(syn::Error::new(
+                    key.span.lo,
+                    format!("`{}` is given twice", key.text),
+                ));
+            }
+            *slot = Some((key, v));
+            if content.is_empty() {
+                break;
+            }
+            content.parse::<Token![,]>()?;
+        }
+    } else if input.peek(Token![=]) {
+        let eq = input.parse::<Token![=]>()?;
+        let v = parse_value(input)?;
+        end_span = v.span.hi;
+        let key = Name {
+            text: if kind == ElementKind::Damper {
+                "c"
+            } else {
+                "k"
+            }
+            .to_string(),
+            span: SrcSpan::single(eq.span),
+        };
+        match kind {
+            ElementKind::Spring => k = Some((key, v)),
+            ElementKind::Damper => c = Some((key, v)),
+            _ => {
+                return Err(syn::Error::new(
+                    eq.span,
+                    format!("a {} takes `{{ k = ..., c = ... }}`", kind.keyword()),
+                ))
+            }
+        }
+    } else {
+        return Err(input.error(match kind {
+            ElementKind::Link | ElementKind::Torsion => "expected `{ k = ..., c = ... }`",
+            ElementKind::Spring => "expected `= STIFFNESS` or `{ k = ... }`",
+            ElementKind::Damper => "expected `= DAMPING` or `{ c = ... }`",
+        }));
+    }
+    Ok(ElementDecl {
+        kind,
+        name,
+        a,
+        b,
+        dir,
+        k,
+        c,
+        span: SrcSpan {
+            lo: kw,
+            hi: end_span,
+        },
+    })
+}
+
+fn parse_preload(input: ParseStream) -> syn::Result<PreloadDecl> {
+    let name = name(input, "the preload's name")?;
+    input.parse::<Token![:]>()?;
+    let mut forces = Vec::new();
+    loop {
+        let point = parse_end(input)?;
+        input.parse::<Token![=]>()?;
+        let value = parse_value(input)?;
+        let dir = parse_direction(input)?.ok_or_else(|| {
+            input.error("expected `along x`, `along y` or `along BODY` after the force")
+        })?;
+        forces.push((point, value, dir));
+        if input.is_empty() {
+            break;
+        }
+        input.parse::<Token![,]>()?;
+    }
+    Ok(PreloadDecl { name, forces })
+}
+
+fn parse_output(input: ParseStream) -> syn::Result<OutputDecl> {
+    let name = name(input, "the output's name")?;
+    input.parse::<Token![=]>()?;
+    let first = self::name(input, "a DOF, body.x|y|rot or body.point.x|y")?;
+    let mut span = first.span;
+    let mut motion = vec![first];
+    while input.peek(Token![.]) {
+        input.parse::<Token![.]>()?;
+        let n = self::name(input, "a name after `.`")?;
+        span = span.to(n.span);
+        motion.push(n);
+    }
+    input.parse::<Token![/]>().map_err(|e| {
+        syn::Error::new(
+            e.span(),
+            "expected `/ INPUT` (an output is a motion over the input's motion)",
+        )
+    })?;
+    let input_name = self::name(input, "the input's name")?;
+    Ok(OutputDecl {
+        name,
+        motion,
+        input: input_name,
+        motion_span: span,
+    })
+}
+
+/// Parses a value: sums of products of signed primaries.
+pub(crate) fn parse_value(input: ParseStream) -> syn::Result<Value> {
+    let mut lhs = parse_product(input)?;
+    loop {
+        let op = if input.peek(Token![+]) {
+            input.parse::<Token![+]>()?;
+            BinOp::Add
+        } else if input.peek(Token![-]) && !input.peek2(Token![-]) {
+            input.parse::<Token![-]>()?;
+            BinOp::Sub
+        } else {
+            break;
+        };
+        let rhs = parse_product(input)?;
+        lhs = binary(op, lhs, rhs);
+    }
+    Ok(lhs)
+}
+
+fn binary(op: BinOp, lhs: Value, rhs: Value) -> Value {
+    let span = lhs.span.to(rhs.span);
+    Value {
+        expr: ValueExpr::Binary(op, Box::new(lhs), Box::new(rhs)),
+        span,
+    }
+}
+
+fn parse_product(input: ParseStream) -> syn::Result<Value> {
+    let mut lhs = parse_unary(input)?;
+    loop {
+        let op = if input.peek(Token![*]) {
+            input.parse::<Token![*]>()?;
+            BinOp::Mul
+        } else if input.peek(Token![/]) {
+            input.parse::<Token![/]>()?;
+            BinOp::Div
+        } else {
+            break;
+        };
+        let rhs = parse_unary(input)?;
+        lhs = binary(op, lhs, rhs);
+    }
+    Ok(lhs)
+}
+
+fn parse_unary(input: ParseStream) -> syn::Result<Value> {
+    if input.peek(Token![-]) {
+        let minus = input.parse::<Token![-]>()?;
+        let inner = parse_unary(input)?;
+        let span = SrcSpan::single(minus.span).to(inner.span);
+        return Ok(Value {
+            expr: ValueExpr::Neg(Box::new(inner)),
+            span,
+        });
+    }
+    if input.peek(Token![+]) {
+        input.parse::<Token![+]>()?;
+        return parse_unary(input);
+    }
+    parse_primary(input)
+}
+
+fn parse_primary(input: ParseStream) -> syn::Result<Value> {
+    if input.is_empty() {
+        return Err(input.error("expected a value"));
+    }
+    if input.peek(LitInt) || input.peek(LitFloat) {
+        let (value, suffix, span) = if input.peek(LitInt) {
+            let lit: LitInt = input.parse()?;
+            let v = lit
+                .base10_digits()
+                .parse::<f64>()
+                .map_err(|_| syn::Error::new(lit.span(), "not a number"))?;
+            (v, lit.suffix().to_string(), lit.span())
+        } else {
+            let lit: LitFloat = input.parse()?;
+            let v = lit
+                .base10_digits()
+                .parse::<f64>()
+                .map_err(|_| syn::Error::new(lit.span(), "not a number"))?;
+            (v, lit.suffix().to_string(), lit.span())
+        };
+        let unit = parse_unit(input, (!suffix.is_empty()).then_some((suffix, span)))?;
+        let end = unit.as_ref().map_or(SrcSpan::single(span), |u| u.span);
+        return Ok(Value {
+            expr: ValueExpr::Number { value, unit },
+            span: SrcSpan::single(span).to(end),
+        });
+    }
+    if input.peek(syn::token::Paren) {
+        let content;
+        let paren = syn::parenthesized!(content in input);
+        let inner = parse_value(&content)?;
+        if !content.is_empty() {
+            return Err(content.error("unexpected text inside the parentheses"));
+        }
+        return Ok(Value {
+            expr: inner.expr,
+            span: SrcSpan {
+                lo: paren.span.open(),
+                hi: paren.span.close(),
+            },
+        });
+    }
+    if input.peek(Ident) {
+        let id: Ident = input.parse()?;
+        let n = Name::from_ident(&id);
+        if input.peek(syn::token::Paren) {
+            let content;
+            let paren = syn::parenthesized!(content in input);
+            let arg = parse_value(&content)?;
+            if !content.is_empty() {
+                return Err(content.error("a function takes one argument"));
+            }
+            let span = n.span.to(SrcSpan::single(paren.span.close()));
+            return Ok(Value {
+                expr: ValueExpr::Call(n, Box::new(arg)),
+                span,
+            });
+        }
+        let span = n.span;
+        return Ok(Value {
+            expr: ValueExpr::Ident(n),
+            span,
+        });
+    }
+    Err(input.error("expected a value (a number with its unit, a parameter, or a function call)"))
+}
+
+/// Parses the unit after a number: the literal's suffix (`37deg`) or the
+/// symbols that follow it (`1.5e4 N/m`, `2.3 N*m*s/rad`, `0.0232 kg*m^2`).
+fn parse_unit(input: ParseStream, suffix: Option<(String, Span)>) -> syn::Result<Option<UnitExpr>> {
+    let mut factors: Vec<(Name, i8)> = Vec::new();
+    let first = match suffix {
+        Some((text, span)) => Some(Name {
+            text,
+            span: SrcSpan::single(span),
+        }),
+        None if input.peek(Ident) && !input.peek2(syn::token::Paren) => {
+            let fork = input.fork();
+            let id: Ident = fork.parse()?;
+            if AFTER_VALUE_KEYWORDS.contains(&id.to_string().as_str()) {
+                None
+            } else {
+                input.parse::<Ident>()?;
+                Some(Name::from_ident(&id))
+            }
+        }
+        None => None,
+    };
+    let Some(first) = first else {
+        return Ok(None);
+    };
+    check_unit_symbol(&first)?;
+    let p = parse_power(input)?;
+    let mut span = first.span;
+    factors.push((first, p));
+    loop {
+        let sign = if input.peek(Token![*]) {
+            1
+        } else if input.peek(Token![/]) {
+            -1
+        } else {
+            break;
+        };
+        // Only a known unit symbol continues the unit; anything else is arithmetic.
+        let fork = input.fork();
+        if sign == 1 {
+            fork.parse::<Token![*]>()?;
+        } else {
+            fork.parse::<Token![/]>()?;
+        }
+        let next_is_unit = fork.peek(Ident)
+            && !fork.peek2(syn::token::Paren)
+            && fork
+                .parse::<Ident>()
+                .map(|i| units::lookup(&i.to_string()).is_some())
+                .unwrap_or(false);
+        if !next_is_unit {
+            break;
+        }
+        if sign == 1 {
+            input.parse::<Token![*]>()?;
+        } else {
+            input.parse::<Token![/]>()?;
+        }
+        let id: Ident = input.parse()?;
+        let n = Name::from_ident(&id);
+        let p = parse_power(input)?;
+        span = span.to(n.span);
+        factors.push((n, sign * p));
+    }
+    Ok(Some(UnitExpr { factors, span }))
+}
+
+fn check_unit_symbol(n: &Name) -> syn::Result<()> {
+    if units::lookup(&n.text).is_some() {
+        return Ok(());
+    }
+    let known: Vec<&str> = units::UNITS.iter().map(|u| u.symbol).collect();
+    Err(syn::Error::new(
+        n.span.lo,
+        format!(
+            "unknown unit `{}`; known units: {} (combine them with *, / and ^, as in N*s/m)",
+            n.text,
+            known.join(", ")
+        ),
+    ))
+}
+
+fn parse_power(input: ParseStream) -> syn::Result<i8> {
+    if !input.peek(Token![^]) {
+        return Ok(1);
+    }
+    input.parse::<Token![^]>()?;
+    let negative = if input.peek(Token![-]) {
+        input.parse::<Token![-]>()?;
+        true
+    } else {
+        false
+    };
+    let lit: LitInt = input
+        .parse()
+        .map_err(|e| syn::Error::new(e.span(), "expected an integer power after `^`"))?;
+    let p: i8 = lit
+        .base10_parse()
+        .map_err(|_| syn::Error::new(lit.span(), "the power is too large"))?;
+    if p == 0 || p > 4 {
+        return Err(syn::Error::new(
+            lit.span(),
+            "a unit power must be between 1 and 4",
+        ));
+    }
+    Ok(if negative { -p } else { p })
+}

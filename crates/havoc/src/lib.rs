@@ -1,0 +1,14 @@
+//! havoc: the std toolkit for lumped biodynamic vibration models.
+//!
+//! The interpreter back end ([`Solver`]) evaluates a model's derived equations
+//! at a parameter set and solves them per frequency by walking an elimination
+//! [`plan::Plan`]; [`sweep`] builds frequency grids, response tables and band
+//! RMS values on top of it.
+#![forbid(unsafe_code)]
+
+pub mod plan;
+pub mod solver;
+pub mod sweep;
+
+pub use havoc_model as model;
+pub use solver::{Response, SolveError, Solver};

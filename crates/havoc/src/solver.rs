@@ -1,0 +1,258 @@
+//! The interpreter back end: numeric equations at one parameter set, solved
+//! per frequency by walking the elimination plan.
+
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
+
+use havoc_model::{Equations, Evaluated};
+
+use crate::plan::Plan;
+
+/// Why a frequency point could not be solved.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SolveError {
+    /// Z(ω) is singular: at ω = 0 a DOF with no static stiffness path (a free
+    /// rigid-body mode), or a massless node with nothing to hold it.
+    Singular {
+        /// The frequency (Hz).
+        freq_hz: f64,
+    },
+    /// A value is not finite (a parameter or frequency out of bounds).
+    NotFinite {
+        /// The frequency (Hz).
+        freq_hz: f64,
+    },
+}
+
+impl std::fmt::Display for SolveError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SolveError::Singular { freq_hz } if *freq_hz == 0.0 => write!(
+                f,
+                "the static stiffness matrix is singular: the model has an unconstrained (rigid-body) mode, so there is no static (0 Hz) response"
+            ),
+            SolveError::Singular { freq_hz } => write!(f, "the dynamic stiffness is singular at {freq_hz} Hz"),
+            SolveError::NotFinite { freq_hz } => write!(f, "the response at {freq_hz} Hz is not finite"),
+        }
+    }
+}
+
+impl std::error::Error for SolveError {}
+
+/// The response at one frequency, per unit input motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Response {
+    /// Every DOF's motion over the input motion.
+    pub dofs: Vec<Complex64>,
+    /// Every output's ratio.
+    pub outputs: Vec<Complex64>,
+    /// The force the input exerts on the model, per unit input displacement (N/m).
+    pub input_force: Complex64,
+}
+
+impl Response {
+    /// Driving-point mechanical impedance F/V at the input (N·s/m).
+    pub fn impedance(&self, omega: f64) -> Complex64 {
+        self.input_force / Complex64::new(0.0, omega)
+    }
+
+    /// Apparent mass F/A at the input (kg).
+    pub fn apparent_mass(&self, omega: f64) -> Complex64 {
+        self.input_force / Complex64::new(-omega * omega, 0.0)
+    }
+}
+
+/// A model evaluated at one parameter set, ready to solve at any frequency.
+#[derive(Clone, Debug)]
+pub struct Solver {
+    /// The numeric matrices (row-major).
+    pub system: Evaluated,
+    plan: std::sync::Arc<Plan>,
+    m: Vec<f64>,
+    c: Vec<f64>,
+    k: Vec<f64>,
+    work: Vec<Complex64>,
+    rhs: Vec<Complex64>,
+    n_outputs: usize,
+    /// Pivots that failed the safety check since construction (dense fallbacks).
+    pub fallbacks: usize,
+}
+
+/// Smallest pivot, relative to its column's scale, taken without pivoting.
+const PIVOT_TOLERANCE: f64 = 1e-10;
+
+impl Solver {
+    /// Evaluates the equations at `values` and plans the elimination.
+    pub fn new(eqs: &Equations, values: &[f64]) -> Solver {
+        let plan = std::sync::Arc::new(Plan::new(&eqs.pattern()));
+        Solver::with_plan(eqs.evaluate(values), plan, eqs.outputs.len())
+    }
+
+    /// A solver for evaluated matrices with a plan made for their pattern.
+    pub fn with_plan(system: Evaluated, plan: std::sync::Arc<Plan>, n_outputs: usize) -> Solver {
+        let n = system.n;
+        let gather = |mat: &[f64]| -> Vec<f64> {
+            plan.slots
+                .iter()
+                .map(|&(r, c)| mat[plan.order[r] * n + plan.order[c]])
+                .collect()
+        };
+        let (m, c, k) = (gather(&system.m), gather(&system.c), gather(&system.k));
+        let slots = plan.slots.len();
+        Solver {
+            system,
+            m,
+            c,
+            k,
+            work: vec![Complex64::new(0.0, 0.0); slots],
+            rhs: vec![Complex64::new(0.0, 0.0); n],
+            plan,
+            n_outputs,
+            fallbacks: 0,
+        }
+    }
+
+    /// The shared plan.
+    pub fn plan(&self) -> &std::sync::Arc<Plan> {
+        &self.plan
+    }
+
+    /// Number of DOFs.
+    pub fn n(&self) -> usize {
+        self.system.n
+    }
+
+    /// Number of outputs.
+    pub fn n_outputs(&self) -> usize {
+        self.n_outputs
+    }
+
+    /// Solves Z(ω) x = kb + iω cb for the DOF responses, into `x`.
+    pub fn solve_dofs(&mut self, omega: f64, x: &mut [Complex64]) -> Result<(), SolveError> {
+        let freq_hz = omega / (2.0 * std::f64::consts::PI);
+        if !omega.is_finite() {
+            return Err(SolveError::NotFinite { freq_hz });
+        }
+        let n = self.n();
+        let plan = &*self.plan;
+        let w2 = omega * omega;
+        for (s, a) in self.work.iter_mut().enumerate() {
+            *a = Complex64::new(self.k[s] - w2 * self.m[s], omega * self.c[s]);
+        }
+        for k in 0..n {
+            let i = plan.order[k];
+            self.rhs[k] = Complex64::new(self.system.kb[i], omega * self.system.cb[i]);
+        }
+        let mut stable = true;
+        for k in 0..n {
+            let d = self.work[plan.diag[k]];
+            let scale = plan.columns[k]
+                .iter()
+                .map(|&(_, s)| self.work[s].norm())
+                .fold(d.norm(), f64::max);
+            if !(d.norm() > PIVOT_TOLERANCE * scale) {
+                stable = false;
+                break;
+            }
+            let inv = d.inv();
+            // Updates use the unscaled column; scale it afterwards.
+            for (ik, row_updates) in &plan.updates[k] {
+                let l = self.work[*ik] * inv;
+                for &(ij, jk) in row_updates {
+                    let t = self.work[jk];
+                    self.work[ij] -= l * t;
+                }
+            }
+            for &(_, s) in &plan.columns[k] {
+                self.work[s] *= inv;
+            }
+        }
+        if !stable {
+            self.fallbacks += 1;
+            return self.solve_dense(omega, x);
+        }
+        // Forward: L y = b; diagonal; backward: Lᵀ z = y.
+        for k in 0..n {
+            let yk = self.rhs[k];
+            for &(i, s) in &plan.columns[k] {
+                self.rhs[i] -= self.work[s] * yk;
+            }
+        }
+        for k in 0..n {
+            self.rhs[k] /= self.work[plan.diag[k]];
+        }
+        for k in (0..n).rev() {
+            let mut acc = self.rhs[k];
+            for &(i, s) in &plan.columns[k] {
+                acc -= self.work[s] * self.rhs[i];
+            }
+            self.rhs[k] = acc;
+        }
+        for k in 0..n {
+            x[plan.order[k]] = self.rhs[k];
+        }
+        if x.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
+            return Err(SolveError::NotFinite { freq_hz });
+        }
+        Ok(())
+    }
+
+    /// Dense LU with partial pivoting: the reference solve and the fallback
+    /// when a pivot of the plan is unsafe.
+    pub fn solve_dense(&self, omega: f64, x: &mut [Complex64]) -> Result<(), SolveError> {
+        let freq_hz = omega / (2.0 * std::f64::consts::PI);
+        let n = self.n();
+        let s = &self.system;
+        let z = DMatrix::from_fn(n, n, |i, j| {
+            Complex64::new(
+                s.k[i * n + j] - omega * omega * s.m[i * n + j],
+                omega * s.c[i * n + j],
+            )
+        });
+        let b = DVector::from_fn(n, |i, _| Complex64::new(s.kb[i], omega * s.cb[i]));
+        let sol = z.lu().solve(&b).ok_or(SolveError::Singular { freq_hz })?;
+        if sol.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
+            return Err(SolveError::Singular { freq_hz });
+        }
+        x.copy_from_slice(sol.as_slice());
+        Ok(())
+    }
+
+    /// The full response at ω (rad/s).
+    pub fn response(&mut self, omega: f64) -> Result<Response, SolveError> {
+        let n = self.n();
+        let mut dofs = vec![Complex64::new(0.0, 0.0); n];
+        self.solve_dofs(omega, &mut dofs)?;
+        let outputs = self.outputs_of(&dofs);
+        let input_force = self.input_force_of(omega, &dofs);
+        Ok(Response {
+            dofs,
+            outputs,
+            input_force,
+        })
+    }
+
+    /// Output ratios from DOF responses.
+    pub fn outputs_of(&self, dofs: &[Complex64]) -> Vec<Complex64> {
+        let n = self.n();
+        (0..self.n_outputs)
+            .map(|o| {
+                let row = &self.system.outputs[o * n..(o + 1) * n];
+                row.iter().zip(dofs).map(|(c, x)| x * *c).sum()
+            })
+            .collect()
+    }
+
+    /// The input's force per unit input displacement:
+    /// (kbb + iω cbb) − (kb + iω cb)·x.
+    pub fn input_force_of(&self, omega: f64, dofs: &[Complex64]) -> Complex64 {
+        let s = &self.system;
+        let own = Complex64::new(s.kbb, omega * s.cbb);
+        let coupled: Complex64 = dofs
+            .iter()
+            .enumerate()
+            .map(|(i, x)| Complex64::new(s.kb[i], omega * s.cb[i]) * x)
+            .sum();
+        own - coupled
+    }
+}

@@ -1,0 +1,136 @@
+//! Frequency grids, response sweeps and band RMS.
+
+use num_complex::Complex64;
+
+use crate::solver::{SolveError, Solver};
+
+/// A set of frequencies (Hz).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Grid {
+    /// `points` frequencies from `a` to `b`, ends included; log-spaced if `log`.
+    Range {
+        /// First frequency.
+        a: f64,
+        /// Last frequency.
+        b: f64,
+        /// Number of points (≥ 2, or 1 when a == b).
+        points: usize,
+        /// Logarithmic spacing.
+        log: bool,
+    },
+    /// Explicit frequencies.
+    List(Vec<f64>),
+}
+
+impl Grid {
+    /// A uniform grid from `a` to `b` with spacing `step` (the last point is `b`
+    /// when the span is a whole number of steps, within rounding).
+    pub fn with_step(a: f64, b: f64, step: f64) -> Result<Grid, String> {
+        if !(step > 0.0 && step.is_finite()) {
+            return Err(format!(
+                "the step must be a positive number of Hz, not {step}"
+            ));
+        }
+        let spans = (b - a) / step;
+        let points = (spans + 1e-9).floor() as usize + 1;
+        Ok(Grid::Range {
+            a,
+            b: a + (points - 1) as f64 * step,
+            points,
+            log: false,
+        })
+    }
+
+    /// The frequencies.
+    pub fn freqs(&self) -> Vec<f64> {
+        match self {
+            Grid::List(v) => v.clone(),
+            Grid::Range { a, b, points, log } => {
+                let n = *points;
+                if n == 1 {
+                    return vec![*a];
+                }
+                (0..n)
+                    .map(|i| {
+                        let t = i as f64 / (n - 1) as f64;
+                        if i == n - 1 {
+                            *b
+                        } else if *log {
+                            (a.ln() + t * (b.ln() - a.ln())).exp()
+                        } else {
+                            a + t * (b - a)
+                        }
+                    })
+                    .collect()
+            }
+        }
+    }
+}
+
+/// Output ratios at each frequency: `table[f][o]`.
+pub fn output_table(solver: &mut Solver, freqs: &[f64]) -> Result<Vec<Vec<Complex64>>, SolveError> {
+    freqs
+        .iter()
+        .map(|&f| {
+            solver
+                .response(2.0 * std::f64::consts::PI * f)
+                .map(|r| r.outputs)
+        })
+        .collect()
+}
+
+/// Band RMS of a transmissibility on a uniform grid, by the trapezoid rule:
+/// sqrt(1/(f_last − f_first) ∫ |T|² df).
+pub fn band_rms(freqs: &[f64], magnitudes: &[f64]) -> f64 {
+    assert_eq!(freqs.len(), magnitudes.len());
+    if freqs.len() < 2 {
+        return magnitudes.first().copied().unwrap_or(f64::NAN);
+    }
+    let mut integral = 0.0;
+    for i in 1..freqs.len() {
+        let df = freqs[i] - freqs[i - 1];
+        integral += 0.5 * df * (magnitudes[i - 1].powi(2) + magnitudes[i].powi(2));
+    }
+    let span = freqs[freqs.len() - 1] - freqs[0];
+    (integral / span).sqrt()
+}
+
+/// Band RMS of every output over [f1, f2] on a uniform grid of spacing `step`.
+pub fn output_rms(
+    solver: &mut Solver,
+    f1: f64,
+    f2: f64,
+    step: f64,
+) -> Result<Vec<f64>, SolveError> {
+    let freqs = Grid::with_step(f1, f2, step)
+        .map_err(|_| SolveError::NotFinite { freq_hz: f1 })?
+        .freqs();
+    let table = output_table(solver, &freqs)?;
+    Ok((0..solver.n_outputs())
+        .map(|o| {
+            let mags: Vec<f64> = table.iter().map(|row| row[o].norm()).collect();
+            band_rms(&freqs, &mags)
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_grids_include_both_ends() {
+        let g = Grid::with_step(1.0, 10.0, 0.05).unwrap().freqs();
+        assert_eq!(g.len(), 181);
+        assert!((g[180] - 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rms_of_a_linear_magnitude_matches_the_trapezoid() {
+        // |T| = f on [0, 1]: trapezoid of f² with 2 intervals is 0.375, exact 1/3.
+        let f = [0.0, 0.5, 1.0];
+        assert!((band_rms(&f, &f) - 0.375f64.sqrt()).abs() < 1e-15);
+        let f: Vec<f64> = (0..=1000).map(|i| i as f64 / 1000.0).collect();
+        assert!((band_rms(&f, &f) - (1.0f64 / 3.0).sqrt()).abs() < 1e-6);
+    }
+}
