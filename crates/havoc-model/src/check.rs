@@ -274,13 +274,12 @@ impl Checker {
     }
 
     fn declare_param(&mut self, file: usize, p: &ast::ParamDecl) {
-        if units::lookup(&p.name.text).is_some() || crate::expr::Func::named(&p.name.text).is_some()
-        {
+        if crate::expr::Func::named(&p.name.text).is_some() {
             self.err(
                 file,
                 Diagnostic::error(
                     format!(
-                        "a parameter cannot be named `{}`: that is a unit or function name",
+                        "a parameter cannot be named `{}`: that is a function name",
                         p.name.text
                     ),
                     p.name.span,

@@ -141,13 +141,12 @@ impl Loader {
                 let file = chain.last().map_or(0, |c| c.0);
                 let cycle: Vec<&str> = chain
                     .iter()
-                    .rev()
                     .map(|(_, m)| m.name.text.as_str())
                     .chain([parent.text.as_str()])
                     .collect();
                 errors.push(
                     Diagnostic::error(
-                        format!("`extends` forms a cycle: {}", cycle.join(" -> ")),
+                        format!("`extends` forms a cycle: {}", cycle.join(" extends ")),
                         parent.span,
                     )
                     .in_file(file),

@@ -26,14 +26,38 @@ pub fn parse_source(text: &str) -> (SourceFile, Vec<Diagnostic>) {
         Ok(tokens) => parse_tokens(tokens),
         Err(e) => {
             let span = e.span();
-            let diag = Diagnostic::error(
-                format!("cannot read this as tokens: {e}"),
-                SrcSpan::single(span),
-            )
-            .with_help("check for an unclosed bracket, brace, parenthesis or string");
-            (SourceFile::default(), vec![diag])
+            (SourceFile::default(), vec![lex_error(text, span)])
         }
     }
+}
+
+/// Explains a tokenizer error from the character it points at.
+fn lex_error(text: &str, span: Span) -> Diagnostic {
+    let lc = span.start();
+    let ch = text
+        .lines()
+        .nth(lc.line.saturating_sub(1))
+        .and_then(|l| l.chars().nth(lc.column));
+    let (msg, help) = match ch {
+        Some(c @ ('{' | '(' | '[')) => (
+            format!("this `{c}` is never closed"),
+            "add the matching closing delimiter",
+        ),
+        Some(c @ ('}' | ')' | ']')) => (
+            format!("this `{c}` closes nothing, or does not match the delimiter it closes"),
+            "check the brackets, braces and parentheses before it",
+        ),
+        Some('"') => ("this string is never closed".to_string(), "add the closing `\"`"),
+        Some(c) => (
+            format!("`{c}` cannot start a token here"),
+            "the model language uses Rust tokens: names, numbers, strings and punctuation",
+        ),
+        None => (
+            "the text cannot be read as tokens".to_string(),
+            "check for an unclosed bracket, brace, parenthesis or string",
+        ),
+    };
+    Diagnostic::error(msg, SrcSpan::single(span)).with_help(help)
 }
 
 /// Parses a token stream (a file's tokens or a macro's input).

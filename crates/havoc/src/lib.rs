@@ -6,6 +6,7 @@
 //! RMS values on top of it.
 #![forbid(unsafe_code)]
 
+pub mod modal;
 pub mod plan;
 pub mod solver;
 pub mod sweep;

@@ -1,0 +1,71 @@
+//! `havoc info FILE`: DOFs, parameter values, undamped natural frequencies.
+
+use std::io::Write;
+
+use havoc_model::model::{Axis, DofKind};
+
+use crate::common::{load, Failure, ModelArgs};
+
+/// Arguments of `havoc info`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+}
+
+/// Runs `havoc info`.
+pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
+    let l = load(&args.model, err)?;
+    let model = &l.model;
+    writeln!(out, "model {}", model.name)?;
+    if !model.doc.is_empty() {
+        for line in model.doc.lines() {
+            writeln!(out, "  {line}")?;
+        }
+    }
+    let num = l.eqs.evaluate(&l.values);
+    writeln!(out, "\nDOFs ({}):", model.dofs.len())?;
+    for (i, d) in model.dofs.iter().enumerate() {
+        let what = match &d.kind {
+            DofKind::Mass(a) => format!("point mass along {}", axis(*a)),
+            DofKind::Node(a) => format!("massless node along {}", axis(*a)),
+            DofKind::BodyX(b) => format!("body {} centre x", model.bodies[*b].name),
+            DofKind::BodyY(b) => format!("body {} centre y", model.bodies[*b].name),
+            DofKind::BodyRot(b) => format!("body {} rotation (rad)", model.bodies[*b].name),
+        };
+        let mass = num.m[i * num.n + i];
+        let unit = if matches!(d.kind, DofKind::BodyRot(_)) { "kg*m^2" } else { "kg" };
+        writeln!(out, "  {:>2}  {:<12} {:<32} {} {unit}", i + 1, d.name, what, fmt(mass))?;
+    }
+    writeln!(out, "\nparameters ({}):", model.params.len())?;
+    for (p, &v) in model.params.iter().zip(&l.values) {
+        let range = p
+            .range
+            .map(|(lo, hi)| format!("  in {} ..= {}", p.format(lo), p.format(hi)))
+            .unwrap_or_default();
+        let marker = if (v - p.default).abs() > 0.0 { "  (set)" } else { "" };
+        let fixed = if p.fixed { "  (fixed)" } else { "" };
+        writeln!(out, "  {:<12} {:<20} {}{range}{fixed}{marker}", p.name, p.kind.name, p.format(v))?;
+    }
+    writeln!(out, "\nundamped natural frequencies:")?;
+    match havoc::modal::undamped_modes(&num, &l.eqs.massless) {
+        Ok(modes) => {
+            for (i, f) in modes.freqs_hz.iter().enumerate() {
+                writeln!(out, "  {:>2}  {} Hz", i + 1, fmt(*f))?;
+            }
+        }
+        Err(e) => writeln!(out, "  not available: {e}")?,
+    }
+    Ok(())
+}
+
+fn axis(a: Axis) -> &'static str {
+    match a {
+        Axis::X => "x",
+        Axis::Y => "y",
+    }
+}
+
+fn fmt(v: f64) -> String {
+    havoc_model::units::format_number(v)
+}

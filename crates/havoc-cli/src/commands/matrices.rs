@@ -1,0 +1,61 @@
+//! `havoc matrices FILE --format json`: the evaluated equations in SI.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use serde_json::json;
+
+use crate::common::{load, with_output, Failure, ModelArgs};
+
+/// Output formats of `havoc matrices`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default)]
+pub enum Format {
+    /// `{"dofs", "M", "C", "K", "kb", "cb", ...}`
+    #[default]
+    Json,
+}
+
+/// Arguments of `havoc matrices`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Json)]
+    format: Format,
+    /// Write to this file instead of standard output.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+}
+
+/// Runs `havoc matrices`.
+pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
+    let l = load(&args.model, err)?;
+    let num = l.eqs.evaluate(&l.values);
+    let n = num.n;
+    let rows = |flat: &[f64]| -> Vec<Vec<f64>> { flat.chunks(n.max(1)).map(<[f64]>::to_vec).collect() };
+    let outputs: serde_json::Map<String, serde_json::Value> = l
+        .model
+        .outputs
+        .iter()
+        .enumerate()
+        .map(|(o, out)| (out.name.clone(), json!(num.outputs[o * n..(o + 1) * n])))
+        .collect();
+    let doc = json!({
+        "model": l.model.name,
+        "dofs": l.model.dof_names(),
+        "M": rows(&num.m),
+        "C": rows(&num.c),
+        "K": rows(&num.k),
+        "kb": num.kb,
+        "cb": num.cb,
+        "kbb": num.kbb,
+        "cbb": num.cbb,
+        "outputs": outputs,
+        "massless": l.eqs.massless,
+    });
+    with_output(args.output.as_deref(), out, |w| {
+        serde_json::to_writer_pretty(&mut *w, &doc)?;
+        writeln!(w)
+    })
+}

@@ -1,0 +1,202 @@
+//! `havoc sweep FILE (--freq A:B [--points N | --step HZ] [--log] | --at F1,...)`:
+//! transmissibility magnitude and phase of the outputs, as CSV or JSON.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use havoc::sweep::Grid;
+use havoc::Solver;
+use num_complex::Complex64;
+use serde_json::json;
+
+use crate::common::{fail, load, parse_list, with_output, Failure, ModelArgs};
+
+/// Output formats of `havoc sweep`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Format {
+    /// `freq_hz,<OUT>_mag,<OUT>_phase_deg,...`
+    #[default]
+    Csv,
+    /// `{"model", "freq_hz": [...], "outputs": [{"name", "mag", "phase_deg"}]}`
+    Json,
+}
+
+/// Arguments of `havoc sweep`.
+#[derive(clap::Args, Debug)]
+#[command(group(clap::ArgGroup::new("grid").required(true).args(["freq", "at"])))]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Frequency range in Hz, `A:B`.
+    #[arg(long, value_name = "A:B")]
+    freq: Option<String>,
+    /// Number of frequencies in the range (default 500).
+    #[arg(long, requires = "freq", conflicts_with = "step")]
+    points: Option<usize>,
+    /// Spacing of a uniform range in Hz.
+    #[arg(long, requires = "freq", value_name = "HZ")]
+    step: Option<f64>,
+    /// Space the range logarithmically.
+    #[arg(long, requires = "freq", conflicts_with = "step")]
+    log: bool,
+    /// Explicit frequencies in Hz, `F1,F2,...`.
+    #[arg(long, value_name = "F1,F2,...", conflicts_with = "freq")]
+    at: Option<String>,
+    /// Which outputs, `A,B` (default: all). `impedance` (N*s/m) and
+    /// `apparent_mass` (kg) give the driving-point values at the input.
+    #[arg(long, value_name = "A,B")]
+    outputs: Option<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Csv)]
+    format: Format,
+    /// Write to this file instead of standard output.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+}
+
+/// One column pair of the sweep.
+#[derive(Clone, Copy)]
+enum Column {
+    Output(usize),
+    Impedance,
+    ApparentMass,
+}
+
+/// The frequency grid of the arguments, validated.
+fn grid(args: &Args) -> Result<Vec<f64>, Failure> {
+    if let Some(at) = &args.at {
+        let freqs = parse_list(at, "--at")?;
+        if let Some(f) = freqs.iter().find(|f| **f < 0.0) {
+            return fail(format!("--at: frequencies must not be negative, found {f}"));
+        }
+        return Ok(freqs);
+    }
+    let Some(spec) = &args.freq else {
+        return fail("give frequencies with --freq A:B or --at F1,F2,...");
+    };
+    let Some((a, b)) = spec.split_once(':') else {
+        return fail(format!("--freq {spec}: expected A:B in Hz, as in 1:500"));
+    };
+    let a = parse_list(a, "--freq")?;
+    let b = parse_list(b, "--freq")?;
+    let (&[a], &[b]) = (a.as_slice(), b.as_slice()) else {
+        return fail(format!("--freq {spec}: expected A:B in Hz, as in 1:500"));
+    };
+    if a < 0.0 {
+        return fail(format!("--freq {spec}: frequencies must not be negative"));
+    }
+    if b <= a {
+        return fail(format!("--freq {spec}: the range is empty or reversed (B must be above A)"));
+    }
+    if let Some(step) = args.step {
+        let g = Grid::with_step(a, b, step).map_err(|e| Failure(format!("error: --step: {e}")))?;
+        return Ok(g.freqs());
+    }
+    let points = args.points.unwrap_or(500);
+    if points < 2 {
+        return fail(format!("--points {points}: a range needs at least 2 points"));
+    }
+    if args.log && a <= 0.0 {
+        return fail(format!("--freq {spec} --log: a logarithmic range must start above 0 Hz"));
+    }
+    Ok(Grid::Range {
+        a,
+        b,
+        points,
+        log: args.log,
+    }
+    .freqs())
+}
+
+fn columns(args: &Args, names: &[&str]) -> Result<Vec<(String, Column)>, Failure> {
+    let Some(list) = &args.outputs else {
+        return Ok(names.iter().enumerate().map(|(i, n)| (n.to_string(), Column::Output(i))).collect());
+    };
+    let mut cols = Vec::new();
+    for part in list.split(',').map(str::trim) {
+        let col = match (names.iter().position(|n| *n == part), part) {
+            (Some(i), _) => Column::Output(i),
+            (None, "impedance") => Column::Impedance,
+            (None, "apparent_mass") => Column::ApparentMass,
+            (None, _) => {
+                return fail(format!(
+                    "--outputs: the model has no output `{part}`; its outputs are: {} (and impedance, apparent_mass)",
+                    names.join(", ")
+                ))
+            }
+        };
+        cols.push((part.to_string(), col));
+    }
+    Ok(cols)
+}
+
+fn phase_deg(z: Complex64) -> f64 {
+    z.arg().to_degrees()
+}
+
+/// Runs `havoc sweep`.
+pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
+    let l = load(&args.model, err)?;
+    if l.model.input.is_none() {
+        return fail(format!("model `{}` declares no input, so it has no response to sweep", l.model.name));
+    }
+    let freqs = grid(args)?;
+    let names: Vec<&str> = l.model.outputs.iter().map(|o| o.name.as_str()).collect();
+    let cols = columns(args, &names)?;
+    let mut solver = Solver::new(&l.eqs, &l.values);
+    // rows[f][col] = complex value
+    let mut rows: Vec<Vec<Complex64>> = Vec::with_capacity(freqs.len());
+    for &f in &freqs {
+        let omega = 2.0 * std::f64::consts::PI * f;
+        let r = solver.response(omega).map_err(|e| Failure(format!("error: at {f} Hz: {e}")))?;
+        let mut row = Vec::with_capacity(cols.len());
+        for (name, c) in &cols {
+            let v = match c {
+                Column::Output(i) => r.outputs[*i],
+                Column::Impedance | Column::ApparentMass if f == 0.0 => {
+                    return fail(format!("{name} is not defined at 0 Hz (the input does not move at zero frequency)"))
+                }
+                Column::Impedance => r.impedance(omega),
+                Column::ApparentMass => r.apparent_mass(omega),
+            };
+            row.push(v);
+        }
+        rows.push(row);
+    }
+    with_output(args.output.as_deref(), out, |w| match args.format {
+        Format::Csv => {
+            let mut csv = csv::Writer::from_writer(w);
+            let mut header = vec!["freq_hz".to_string()];
+            for (name, _) in &cols {
+                header.push(format!("{name}_mag"));
+                header.push(format!("{name}_phase_deg"));
+            }
+            csv.write_record(&header)?;
+            for (f, row) in freqs.iter().zip(&rows) {
+                let mut rec = vec![f.to_string()];
+                for v in row {
+                    rec.push(v.norm().to_string());
+                    rec.push(phase_deg(*v).to_string());
+                }
+                csv.write_record(&rec)?;
+            }
+            csv.flush()
+        }
+        Format::Json => {
+            let outputs: Vec<serde_json::Value> = cols
+                .iter()
+                .enumerate()
+                .map(|(c, (name, _))| {
+                    json!({
+                        "name": name,
+                        "mag": rows.iter().map(|r| r[c].norm()).collect::<Vec<_>>(),
+                        "phase_deg": rows.iter().map(|r| phase_deg(r[c])).collect::<Vec<_>>(),
+                    })
+                })
+                .collect();
+            let doc = json!({"model": l.model.name, "freq_hz": freqs, "outputs": outputs});
+            serde_json::to_writer_pretty(&mut *w, &doc)?;
+            writeln!(w)
+        }
+    })
+}

@@ -1,0 +1,117 @@
+//! What the commands share: loading a model with its settings, output files.
+
+use std::fmt;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use havoc_model::{Equations, Model};
+
+/// A failure already explained to the user; the program exits with code 2.
+#[derive(Debug)]
+pub struct Failure(pub String);
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.0)
+    }
+}
+
+impl From<std::io::Error> for Failure {
+    fn from(e: std::io::Error) -> Failure {
+        // A closed pipe (`havoc sweep ... | head`) is the reader's choice, not an error.
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            return Failure(String::new());
+        }
+        Failure(format!("error: cannot write the output: {e}"))
+    }
+}
+
+/// Shorthand for a one-line error.
+pub fn fail<T>(msg: impl Into<String>) -> Result<T, Failure> {
+    Err(Failure(format!("error: {}", msg.into())))
+}
+
+/// The model-selecting arguments every model command takes.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ModelArgs {
+    /// The model file (.havoc).
+    pub file: PathBuf,
+    /// Which model of the file (default: the last one it declares).
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Set a parameter: NAME=VALUE with its unit (beta=37deg, Kw=8000 N/m).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// A checked model with its equations and parameter values.
+pub struct Loaded {
+    /// The checked model.
+    pub model: Model,
+    /// Its derived equations.
+    pub eqs: Equations,
+    /// Parameter values (SI) after `--set`.
+    pub values: Vec<f64>,
+}
+
+/// Loads, checks and derives a model; diagnostics go to `err` and become a failure.
+pub fn load(args: &ModelArgs, err: &mut dyn Write) -> Result<Loaded, Failure> {
+    let model = load_checked(&args.file, args.model.as_deref(), err)?;
+    let values = havoc_model::apply_settings(&model, &args.set).map_err(|es| {
+        Failure(es.iter().map(|e| format!("error: {e}")).collect::<Vec<_>>().join("\n"))
+    })?;
+    let eqs = havoc_model::derive(&model);
+    Ok(Loaded { model, eqs, values })
+}
+
+/// Loads and checks a model, writing its warnings and errors to `err`.
+pub fn load_checked(path: &Path, name: Option<&str>, err: &mut dyn Write) -> Result<Model, Failure> {
+    let (loader, result) = havoc_model::load_model(path, name);
+    let warnings: Vec<_> = loader.diagnostics.iter().filter(|d| !d.is_error()).cloned().collect();
+    if !warnings.is_empty() {
+        let _ = writeln!(err, "{}", loader.sources.render_all(&warnings));
+    }
+    match result {
+        Ok(m) => Ok(m),
+        Err(diags) => {
+            let count = diags.iter().filter(|d| d.is_error()).count();
+            let text = loader.sources.render_all(&diags);
+            Err(Failure(format!(
+                "{text}\nerror: {} has {count} error{}",
+                path.display(),
+                if count == 1 { "" } else { "s" }
+            )))
+        }
+    }
+}
+
+/// Where a command writes: a file (`-o`) or standard output.
+pub fn with_output(path: Option<&Path>, out: &mut dyn Write, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<(), Failure> {
+    match path {
+        None => write(out).map_err(Failure::from),
+        Some(p) => {
+            let file = std::fs::File::create(p).map_err(|e| Failure(format!("error: cannot write {}: {e}", p.display())))?;
+            let mut buf = std::io::BufWriter::new(file);
+            write(&mut buf)
+                .and_then(|()| buf.flush())
+                .map_err(|e| Failure(format!("error: cannot write {}: {e}", p.display())))
+        }
+    }
+}
+
+/// Parses a list of numbers separated by commas (`--at 2,8,30`).
+pub fn parse_list(text: &str, what: &str) -> Result<Vec<f64>, Failure> {
+    let mut v = Vec::new();
+    for part in text.split(',') {
+        let p = part.trim().trim_end_matches("Hz").trim();
+        if p.is_empty() {
+            return fail(format!("{what}: empty entry in `{text}`"));
+        }
+        let x: f64 = p.parse().map_err(|_| Failure(format!("error: {what}: `{part}` is not a number")))?;
+        if !x.is_finite() {
+            return fail(format!("{what}: `{part}` is not a finite number"));
+        }
+        v.push(x);
+    }
+    Ok(v)
+}

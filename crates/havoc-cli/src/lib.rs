@@ -1,0 +1,65 @@
+//! The `havoc` command line: argument parsing and the commands.
+//!
+//! [`run`] is the whole program behind `main`, taking its output streams so
+//! tests can drive it in-process. Every user error ends with a message and
+//! exit code 2; success is 0.
+
+use std::io::Write;
+
+use clap::{Parser, Subcommand};
+
+mod commands;
+mod common;
+
+pub use common::Failure;
+
+/// havoc: lumped-parameter biodynamic vibration models.
+#[derive(Parser, Debug)]
+#[command(name = "havoc", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Check a model file: diagnostics, or a summary of DOFs, parameters and elements.
+    Check(commands::check::Args),
+    /// DOFs, parameters with values and undamped natural frequencies.
+    Info(commands::info::Args),
+    /// Frequency response: transmissibility magnitude and phase of the outputs.
+    Sweep(commands::sweep::Args),
+    /// The evaluated M, C, K, kb, cb in SI.
+    Matrices(commands::matrices::Args),
+}
+
+/// Runs the program with `args` (program name first); returns the exit code.
+pub fn run(args: &[String], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let text = e.render().to_string();
+            if e.use_stderr() {
+                let _ = write!(err, "{text}");
+            } else {
+                let _ = write!(out, "{text}");
+            }
+            return code;
+        }
+    };
+    let result = match cli.command {
+        Command::Check(a) => commands::check::run(&a, out, err),
+        Command::Info(a) => commands::info::run(&a, out, err),
+        Command::Sweep(a) => commands::sweep::run(&a, out, err),
+        Command::Matrices(a) => commands::matrices::run(&a, out, err),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(f) if f.0.is_empty() => 0,
+        Err(f) => {
+            let _ = writeln!(err, "{f}");
+            2
+        }
+    }
+}

@@ -1,0 +1,102 @@
+//! The malformed corpus (tests/malformed): every file is rejected with exit
+//! code 2 and the error its header names, at the line:col it names, without
+//! a panic. Each diagnostic kind of the checker has a file here.
+
+use havoc_tests::{havoc, root};
+
+/// (line, col, message) from a file's `// expect: LINE:COL MESSAGE` header.
+fn expectation(text: &str) -> (usize, usize, String) {
+    let line = text
+        .lines()
+        .find_map(|l| l.strip_prefix("// expect: "))
+        .expect("an `// expect:` header");
+    let (pos, msg) = line.split_once(' ').expect("LINE:COL MESSAGE");
+    let (l, c) = pos.split_once(':').expect("LINE:COL");
+    (l.parse().unwrap(), c.parse().unwrap(), msg.to_string())
+}
+
+#[test]
+fn every_malformed_model_is_rejected_with_its_located_error() {
+    let dir = root().join("tests/malformed");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "havoc"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 30, "the corpus has {} files", files.len());
+    let mut failures = Vec::new();
+    for path in &files {
+        let text = std::fs::read_to_string(path).unwrap();
+        let (line, col, msg) = expectation(&text);
+        let p = path.to_str().unwrap();
+        let run = havoc(&["check", p]);
+        let located = format!("{p}:{line}:{col}: error: ");
+        let found = run
+            .stderr
+            .lines()
+            .any(|l| l.starts_with(&located) && l.contains(&msg));
+        if run.code != 2 || !found {
+            failures.push(format!(
+                "{}: exit {} — expected `{located}...{msg}...`, got:\n{}",
+                path.file_name().unwrap().to_string_lossy(),
+                run.code,
+                run.stderr
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+#[test]
+fn all_errors_of_a_file_are_reported_together() {
+    let text = r#"model several {
+    param k: stiffness = 1 N/m;
+    input base: x;
+    mass m1 = 1 kg;
+    link a: base -- m1 { k = kk }
+    link b: base -- m2 { k = k }
+    link c: base -- m1 { k = 3 kg }
+    output T = m3 / base;
+}
+"#;
+    let dir = std::env::temp_dir().join(format!("havoc-several-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("several.havoc");
+    std::fs::write(&path, text).unwrap();
+    let p = path.to_str().unwrap();
+    let run = havoc(&["check", p]);
+    assert_eq!(run.code, 2);
+    for (pos, msg) in [
+        ("5:30", "unknown parameter `kk`"),
+        ("6:21", "unknown point `m2`"),
+        ("7:30", "the stiffness of `c` has the wrong unit"),
+        ("8:16", "unknown DOF `m3`"),
+    ] {
+        let located = format!("{p}:{pos}: error: ");
+        assert!(
+            run.stderr.lines().any(|l| l.starts_with(&located) && l.contains(msg)),
+            "missing {pos} {msg} in:\n{}",
+            run.stderr
+        );
+    }
+    assert!(run.stderr.contains("has 4 errors"), "{}", run.stderr);
+    // The offending text is shown and underlined.
+    assert!(run.stderr.contains("link a: base -- m1 { k = kk }"));
+    assert!(run.stderr.contains("did you mean `k`?"));
+}
+
+#[test]
+fn syntax_errors_in_several_statements_are_all_reported() {
+    let text = "model s {\n    mass m1 = 1 kg\n    mass m2 = 2 kg;\n    link a: ground -- m1 { k = 1 N/m, }\n    link b: ground -- m2 { q = 1 N/m }\n    bogus;\n}\n";
+    let dir = std::env::temp_dir().join(format!("havoc-syntax-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("syntax.havoc");
+    std::fs::write(&path, text).unwrap();
+    let p = path.to_str().unwrap();
+    let run = havoc(&["check", p]);
+    assert_eq!(run.code, 2);
+    for pos in ["3:5", "5:28", "6:5"] {
+        assert!(run.stderr.contains(&format!("{p}:{pos}: error: ")), "missing {pos}:\n{}", run.stderr);
+    }
+}
