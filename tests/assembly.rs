@@ -48,7 +48,15 @@ fn assemble(variant: &str, beta_deg: f64, fp: f64, p: &dyn Fn(&str) -> f64) -> A
     let mut m = DMatrix::zeros(n, n);
     let (sb, cbeta) = (beta_deg.to_radians().sin(), beta_deg.to_radians().cos());
     let (du, lu) = (p("du"), p("Lu"));
-    for (i, name) in [(XQ, "mq"), (XR, "mr"), (XF, "mf"), (XW, "mw"), (XA, "ma"), (UX, "mu"), (UY, "mu")] {
+    for (i, name) in [
+        (XQ, "mq"),
+        (XR, "mr"),
+        (XF, "mf"),
+        (XW, "mw"),
+        (XA, "ma"),
+        (UX, "mu"),
+        (UY, "mu"),
+    ] {
         m[(i, i)] = p(name);
     }
     m[(TH, TH)] = p("Iu");
@@ -115,7 +123,10 @@ fn close(name: &str, a: &[f64], b: &[f64], scale: f64) {
     assert_eq!(a.len(), b.len(), "{name}: sizes");
     for (i, (x, y)) in a.iter().zip(b).enumerate() {
         let tol = 1e-12 * x.abs().max(y.abs()) + 1e-15 * scale;
-        assert!((x - y).abs() <= tol, "{name}[{i}]: derived {x} vs assembled {y}");
+        assert!(
+            (x - y).abs() <= tol,
+            "{name}[{i}]: derived {x} vs assembled {y}"
+        );
     }
 }
 
@@ -138,9 +149,24 @@ fn derived_equations_equal_the_explicit_assembly() {
                 let got = eqs.evaluate(&values);
                 let scale = |m: &DMatrix<f64>| m.amax();
                 let tag = format!("{variant} beta={beta} Fp={fp}");
-                close(&format!("{tag} M"), &got.m, &row_major(&want.m), scale(&want.m));
-                close(&format!("{tag} C"), &got.c, &row_major(&want.c), scale(&want.c));
-                close(&format!("{tag} K"), &got.k, &row_major(&want.k), scale(&want.k));
+                close(
+                    &format!("{tag} M"),
+                    &got.m,
+                    &row_major(&want.m),
+                    scale(&want.m),
+                );
+                close(
+                    &format!("{tag} C"),
+                    &got.c,
+                    &row_major(&want.c),
+                    scale(&want.c),
+                );
+                close(
+                    &format!("{tag} K"),
+                    &got.k,
+                    &row_major(&want.k),
+                    scale(&want.k),
+                );
                 close(&format!("{tag} kb"), &got.kb, &want.kb, scale(&want.k));
                 close(&format!("{tag} cb"), &got.cb, &want.cb, scale(&want.c));
             }
@@ -168,15 +194,26 @@ fn matrices_are_symmetric_mass_definite_and_stiffness_semidefinite_without_prelo
                 }
             }
             let massive: Vec<usize> = (0..n).filter(|&i| !eqs.massless[i]).collect();
-            let mm = DMatrix::from_fn(massive.len(), massive.len(), |i, j| num.m[massive[i] * n + massive[j]]);
-            assert!(nalgebra::Cholesky::new(mm).is_some(), "{variant}: M not positive definite on massive DOFs");
+            let mm = DMatrix::from_fn(massive.len(), massive.len(), |i, j| {
+                num.m[massive[i] * n + massive[j]]
+            });
+            assert!(
+                nalgebra::Cholesky::new(mm).is_some(),
+                "{variant}: M not positive definite on massive DOFs"
+            );
             for i in (0..n).filter(|&i| eqs.massless[i]) {
-                assert!((0..n).all(|j| num.m[i * n + j] == 0.0), "{variant}: a node has mass");
+                assert!(
+                    (0..n).all(|j| num.m[i * n + j] == 0.0),
+                    "{variant}: a node has mass"
+                );
             }
             let k = DMatrix::from_row_slice(n, n, &num.k);
             let eig = SymmetricEigen::new(k.clone());
             let min = eig.eigenvalues.min();
-            assert!(min >= -1e-12 * k.amax(), "{variant} beta={beta}: K has eigenvalue {min}");
+            assert!(
+                min >= -1e-12 * k.amax(),
+                "{variant} beta={beta}: K has eigenvalue {min}"
+            );
         }
     }
 }
@@ -191,10 +228,16 @@ fn the_preload_is_what_separates_beta_from_its_supplement() {
         v[model.param_index("beta").unwrap()] = f64::to_radians(beta);
         v[model.param_index("Fp").unwrap()] = fp;
         let mut s = havoc::Solver::new(&eqs, &v);
-        s.response(2.0 * std::f64::consts::PI * 4.0).unwrap().outputs[2].norm()
+        s.response(2.0 * std::f64::consts::PI * 4.0)
+            .unwrap()
+            .outputs[2]
+            .norm()
     };
     let (a, b) = (at(60.0, 0.0), at(120.0, 0.0));
     assert!((a - b).abs() < 1e-12 * a, "{a} vs {b}");
     let (a, b) = (at(60.0, 30.0), at(120.0, 30.0));
-    assert!((a - b).abs() > 1e-4 * a, "the preload should break the mirror: {a} vs {b}");
+    assert!(
+        (a - b).abs() > 1e-4 * a,
+        "the preload should break the mirror: {a} vs {b}"
+    );
 }

@@ -1,0 +1,338 @@
+//! The command line, end to end (in-process): the contract the issues spell out.
+
+use havoc_tests::{havoc, model_path};
+
+fn path(name: &str) -> String {
+    model_path(name).to_str().unwrap().to_string()
+}
+
+/// A printed number and half a unit of its last digit.
+fn printed(text: &str) -> (f64, f64) {
+    let value: f64 = text.parse().unwrap();
+    let (mantissa, exp) = match text.split_once(['e', 'E']) {
+        Some((m, e)) => (m, e.parse::<i32>().unwrap()),
+        None => (text, 0),
+    };
+    let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
+    (value, 0.5 * 10f64.powi(exp - decimals))
+}
+
+#[test]
+fn sweep_at_reproduces_the_model_md_check_values() {
+    // (variant, beta, f, HTW, HTF, HTU) as printed in MODEL.md.
+    let table = [
+        (
+            "hand8",
+            "0",
+            "2",
+            "0.968702987",
+            "0.876292931",
+            "0.635198317",
+        ),
+        (
+            "hand8",
+            "0",
+            "30",
+            "0.596075544",
+            "0.301257689",
+            "0.0386482034",
+        ),
+        (
+            "hand8",
+            "90",
+            "2",
+            "0.985660208",
+            "0.932573735",
+            "0.616544469",
+        ),
+        (
+            "hand8",
+            "90",
+            "8",
+            "1.08673917",
+            "0.898733989",
+            "0.781864795",
+        ),
+        (
+            "hand8",
+            "90",
+            "30",
+            "0.590177019",
+            "0.295111159",
+            "0.0380095661",
+        ),
+        (
+            "hand8",
+            "90",
+            "120",
+            "0.0995066269",
+            "0.0141097975",
+            "0.000454985932",
+        ),
+        (
+            "hand8",
+            "90",
+            "400",
+            "0.0202495334",
+            "0.000871702338",
+            "8.57063426e-06",
+        ),
+        (
+            "hand8",
+            "135",
+            "8",
+            "1.07452869",
+            "0.870060097",
+            "0.769473552",
+        ),
+        (
+            "hand8_isolator",
+            "135",
+            "30",
+            "0.487430973",
+            "0.244731726",
+            "0.0314042409",
+        ),
+        (
+            "hand8_isolator",
+            "135",
+            "120",
+            "0.0669996992",
+            "0.00952314421",
+            "0.000295779581",
+        ),
+        (
+            "hand8_isolator_dva",
+            "135",
+            "8",
+            "1.07912898",
+            "0.876299741",
+            "0.774991839",
+        ),
+        (
+            "hand8_isolator_dva",
+            "135",
+            "30",
+            "0.500837656",
+            "0.249601418",
+            "0.032029125",
+        ),
+    ];
+    for (variant, beta, f, htw, htf, htu) in table {
+        let set = format!("beta={beta}deg");
+        let run = havoc(&[
+            "sweep",
+            &path(variant),
+            "--set",
+            &set,
+            "--at",
+            f,
+            "--outputs",
+            "HTW,HTF,HTU",
+        ]);
+        assert_eq!(run.code, 0, "{}", run.stderr);
+        let mut lines = run.stdout.lines();
+        assert_eq!(
+            lines.next().unwrap(),
+            "freq_hz,HTW_mag,HTW_phase_deg,HTF_mag,HTF_phase_deg,HTU_mag,HTU_phase_deg"
+        );
+        let row: Vec<f64> = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .map(|x| x.parse().unwrap())
+            .collect();
+        assert_eq!(row[0], f.parse::<f64>().unwrap());
+        for (col, want) in [(1, htw), (3, htf), (5, htu)] {
+            let (value, half_ulp) = printed(want);
+            let got = row[col];
+            let rel = (got - value).abs() / value;
+            assert!(
+                (got - value).abs() <= half_ulp * (1.0 + 1e-6)
+                    && (rel <= 1e-9 || half_ulp / value > 1e-9),
+                "{variant} beta={beta} f={f} col {col}: {got} vs {want}"
+            );
+        }
+    }
+}
+
+#[test]
+fn set_values_carry_units_with_or_without_a_space() {
+    let a = havoc(&[
+        "sweep",
+        &path("hand8"),
+        "--set",
+        "beta=37deg",
+        "--set",
+        "Kw=8000 N/m",
+        "--at",
+        "5",
+    ]);
+    let b = havoc(&[
+        "sweep",
+        &path("hand8"),
+        "--set",
+        "beta=0.6457718232379019 rad",
+        "--set",
+        "Kw=8 N/mm",
+        "--at",
+        "5",
+    ]);
+    assert_eq!(a.code, 0, "{}", a.stderr);
+    assert_eq!(b.code, 0, "{}", b.stderr);
+    let va: Vec<f64> = a
+        .stdout
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let vb: Vec<f64> = b
+        .stdout
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    for (x, y) in va.iter().zip(&vb) {
+        assert!((x - y).abs() <= 1e-12 * x.abs().max(1.0), "{x} vs {y}");
+    }
+    // And the settings change the answer.
+    let c = havoc(&["sweep", &path("hand8"), "--at", "5"]);
+    assert_ne!(c.stdout, a.stdout);
+}
+
+#[test]
+fn bad_settings_fail_with_one_clear_line_and_exit_2() {
+    for (set, msg) in [
+        (
+            "beta=200deg",
+            "`beta` = 200 deg is outside its range 0 deg ..= 180 deg",
+        ),
+        ("beta=90", "needs a unit"),
+        ("Kw=5 kg", "has the wrong unit"),
+        ("Kwx=5 N/m", "has no parameter `Kwx`; did you mean `Kw`?"),
+        ("Kw=-5 N/m", "a stiffness cannot be negative"),
+        ("Kw=inf", "`inf`"),
+        ("Kw", "expected NAME=VALUE"),
+        ("mu=0 kg", "must be finite and positive"),
+    ] {
+        let run = havoc(&["sweep", &path("hand8"), "--set", set, "--at", "10"]);
+        assert_eq!(run.code, 2, "--set {set}: {}", run.stdout);
+        assert!(run.stderr.contains(msg), "--set {set}: {}", run.stderr);
+        assert!(run.stdout.is_empty());
+    }
+}
+
+#[test]
+fn sweep_ranges_points_steps_and_json() {
+    let run = havoc(&["sweep", &path("sdof"), "--freq", "1:10", "--step", "0.5"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert_eq!(run.stdout.lines().count(), 1 + 19);
+    let run = havoc(&[
+        "sweep",
+        &path("sdof"),
+        "--freq",
+        "1:1000",
+        "--points",
+        "4",
+        "--log",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let doc: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let f: Vec<f64> = doc["freq_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    for (got, want) in f.iter().zip([1.0, 10.0, 100.0, 1000.0]) {
+        assert!((got - want).abs() < 1e-9 * want);
+    }
+    assert_eq!(doc["outputs"][0]["name"], "T");
+    for (args, msg) in [
+        (vec!["--freq", "10:1"], "empty or reversed"),
+        (vec!["--freq", "5:5"], "empty or reversed"),
+        (vec!["--freq", "1:10", "--points", "0"], "at least 2 points"),
+        (vec!["--freq", "0:10", "--log"], "must start above 0 Hz"),
+        (vec!["--at", "1,x"], "`x` is not a number"),
+        (vec!["--at", "10", "--outputs", "HTZ"], "no output `HTZ`"),
+    ] {
+        let mut full = vec!["sweep", "models/sdof.havoc"];
+        let p = path("sdof");
+        full[1] = &p;
+        full.extend(args.iter());
+        let run = havoc(&full);
+        assert_eq!(run.code, 2, "{args:?}");
+        assert!(run.stderr.contains(msg), "{args:?}: {}", run.stderr);
+    }
+}
+
+#[test]
+fn matrices_json_has_the_peer_benchmark_layout() {
+    let run = havoc(&[
+        "matrices",
+        &path("hand8_isolator_dva"),
+        "--set",
+        "beta=135deg",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let doc: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let dofs: Vec<&str> = doc["dofs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(
+        dofs,
+        ["xq", "xr", "xf", "xw", "xa", "ux", "uy", "th", "n1", "n2", "xi"]
+    );
+    for key in ["M", "C", "K"] {
+        let m = doc[key].as_array().unwrap();
+        assert_eq!(m.len(), 11);
+        assert!(m.iter().all(|r| r.as_array().unwrap().len() == 11));
+    }
+    assert_eq!(doc["kb"].as_array().unwrap().len(), 11);
+    // kb: the sleeve springs tie n1, n2 to the handle; nothing else does.
+    let kb: Vec<f64> = doc["kb"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(kb[8], 3.5e4);
+    assert_eq!(kb[9], 3.5e4);
+    assert!(kb
+        .iter()
+        .enumerate()
+        .all(|(i, v)| i == 8 || i == 9 || *v == 0.0));
+    // The preload's geometric stiffness at 135°: Kt1 + Kt2 + springs + Fp Lu cos β on θθ.
+    let k_thth = doc["K"][7][7].as_f64().unwrap();
+    assert!(k_thth > 0.0);
+}
+
+#[test]
+fn check_and_info_describe_the_model() {
+    let run = havoc(&["check", &path("hand8")]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(
+        run.stdout
+            .contains("8 DOFs: xq, xr, xf, xw, xa, ux, uy, th"),
+        "{}",
+        run.stdout
+    );
+    let run = havoc(&["info", &path("hand8"), "--set", "beta=180deg"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stdout.contains("180 deg"), "{}", run.stdout);
+    assert!(run.stdout.contains("undamped natural frequencies"));
+    let missing = havoc(&["check", "/no/such/file.havoc"]);
+    assert_eq!(missing.code, 2);
+    assert!(missing.stderr.contains("cannot read /no/such/file.havoc"));
+}

@@ -5,7 +5,9 @@ use havoc_tests::{load, model_path};
 use num_complex::Complex64;
 
 fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|i| a * (b / a).powf(i as f64 / (n - 1) as f64)).collect()
+    (0..n)
+        .map(|i| a * (b / a).powf(i as f64 / (n - 1) as f64))
+        .collect()
 }
 
 fn crel(a: Complex64, b: Complex64) -> f64 {
@@ -28,14 +30,21 @@ fn base_excited_sdof_matches_its_transmissibility_and_impedance() {
             let support = Complex64::new(k, w * c);
             let t = support / Complex64::new(k - w * w * m, w * c);
             let r = s.response(w).unwrap();
-            assert!(crel(r.outputs[0], t) < 1e-12, "f={f}: {} vs {t}", r.outputs[0]);
+            assert!(
+                crel(r.outputs[0], t) < 1e-12,
+                "f={f}: {} vs {t}",
+                r.outputs[0]
+            );
             // Force through the support: (k + iωc)(x0 − x) per unit x0, written
             // without cancellation as (k + iωc)(−ω²m)/(k − ω²m + iωc).
             let force = support * (-w * w * m) / Complex64::new(k - w * w * m, w * c);
             // The solver forms kbb − kb·x, which cancels at low frequency: its
             // error is bounded by the size of the terms, |k + iωc|, not |F|.
             let bound = 1e-13 * support.norm() / force.norm();
-            assert!(crel(r.input_force, force) < 1e-12_f64.max(bound), "force at f={f}");
+            assert!(
+                crel(r.input_force, force) < 1e-12_f64.max(bound),
+                "force at f={f}"
+            );
             assert!(crel(r.impedance(w), force / Complex64::new(0.0, w)) < 1e-12_f64.max(bound));
             assert!(crel(r.apparent_mass(w), -force / (w * w)) < 1e-12_f64.max(bound));
         }
@@ -66,7 +75,12 @@ fn two_dof_chain_matches_cramers_rule() {
 
 #[test]
 fn the_plan_and_the_dense_lu_agree_on_every_reference_model() {
-    for name in ["hand8", "hand8_isolator", "hand8_isolator_dva", "sdof_absorber"] {
+    for name in [
+        "hand8",
+        "hand8_isolator",
+        "hand8_isolator_dva",
+        "sdof_absorber",
+    ] {
         let model = load(&model_path(name));
         let eqs = havoc_model::derive(&model);
         let mut s = Solver::new(&eqs, &model.defaults());
@@ -77,7 +91,12 @@ fn the_plan_and_the_dense_lu_agree_on_every_reference_model() {
             s.solve_dofs(w, &mut x).unwrap();
             s.solve_dense(w, &mut y).unwrap();
             for (a, b) in x.iter().zip(&y) {
-                assert!((a - b).norm() <= 1e-10 * b.norm() + 1e-13 * y.iter().map(|v| v.norm()).fold(0.0, f64::max), "{name} f={f}: {a} vs {b}");
+                assert!(
+                    (a - b).norm()
+                        <= 1e-10 * b.norm()
+                            + 1e-13 * y.iter().map(|v| v.norm()).fold(0.0, f64::max),
+                    "{name} f={f}: {a} vs {b}"
+                );
             }
         }
         assert_eq!(s.fallbacks, 0, "{name}: the plan needed the dense fallback");

@@ -75,7 +75,9 @@ fn all_errors_of_a_file_are_reported_together() {
     ] {
         let located = format!("{p}:{pos}: error: ");
         assert!(
-            run.stderr.lines().any(|l| l.starts_with(&located) && l.contains(msg)),
+            run.stderr
+                .lines()
+                .any(|l| l.starts_with(&located) && l.contains(msg)),
             "missing {pos} {msg} in:\n{}",
             run.stderr
         );
@@ -97,6 +99,10 @@ fn syntax_errors_in_several_statements_are_all_reported() {
     let run = havoc(&["check", p]);
     assert_eq!(run.code, 2);
     for pos in ["3:5", "5:28", "6:5"] {
-        assert!(run.stderr.contains(&format!("{p}:{pos}: error: ")), "missing {pos}:\n{}", run.stderr);
+        assert!(
+            run.stderr.contains(&format!("{p}:{pos}: error: ")),
+            "missing {pos}:\n{}",
+            run.stderr
+        );
     }
 }

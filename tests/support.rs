@@ -23,7 +23,9 @@ pub fn load_text(text: &str) -> havoc_model::Model {
     let mut loader = havoc_model::Loader::new();
     let file = loader.load_str("inline.havoc", text, None);
     let name = loader.main_model(file).expect("a model").to_string();
-    loader.build(&name).unwrap_or_else(|e| panic!("{}", loader.sources.render_all(&e)))
+    loader
+        .build(&name)
+        .unwrap_or_else(|e| panic!("{}", loader.sources.render_all(&e)))
 }
 
 /// What one run of the CLI gave.

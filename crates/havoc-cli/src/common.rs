@@ -58,16 +58,30 @@ pub struct Loaded {
 pub fn load(args: &ModelArgs, err: &mut dyn Write) -> Result<Loaded, Failure> {
     let model = load_checked(&args.file, args.model.as_deref(), err)?;
     let values = havoc_model::apply_settings(&model, &args.set).map_err(|es| {
-        Failure(es.iter().map(|e| format!("error: {e}")).collect::<Vec<_>>().join("\n"))
+        Failure(
+            es.iter()
+                .map(|e| format!("error: {e}"))
+                .collect::<Vec<_>>()
+                .join("\n"),
+        )
     })?;
     let eqs = havoc_model::derive(&model);
     Ok(Loaded { model, eqs, values })
 }
 
 /// Loads and checks a model, writing its warnings and errors to `err`.
-pub fn load_checked(path: &Path, name: Option<&str>, err: &mut dyn Write) -> Result<Model, Failure> {
+pub fn load_checked(
+    path: &Path,
+    name: Option<&str>,
+    err: &mut dyn Write,
+) -> Result<Model, Failure> {
     let (loader, result) = havoc_model::load_model(path, name);
-    let warnings: Vec<_> = loader.diagnostics.iter().filter(|d| !d.is_error()).cloned().collect();
+    let warnings: Vec<_> = loader
+        .diagnostics
+        .iter()
+        .filter(|d| !d.is_error())
+        .cloned()
+        .collect();
     if !warnings.is_empty() {
         let _ = writeln!(err, "{}", loader.sources.render_all(&warnings));
     }
@@ -86,11 +100,16 @@ pub fn load_checked(path: &Path, name: Option<&str>, err: &mut dyn Write) -> Res
 }
 
 /// Where a command writes: a file (`-o`) or standard output.
-pub fn with_output(path: Option<&Path>, out: &mut dyn Write, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<(), Failure> {
+pub fn with_output(
+    path: Option<&Path>,
+    out: &mut dyn Write,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), Failure> {
     match path {
         None => write(out).map_err(Failure::from),
         Some(p) => {
-            let file = std::fs::File::create(p).map_err(|e| Failure(format!("error: cannot write {}: {e}", p.display())))?;
+            let file = std::fs::File::create(p)
+                .map_err(|e| Failure(format!("error: cannot write {}: {e}", p.display())))?;
             let mut buf = std::io::BufWriter::new(file);
             write(&mut buf)
                 .and_then(|()| buf.flush())
@@ -107,7 +126,9 @@ pub fn parse_list(text: &str, what: &str) -> Result<Vec<f64>, Failure> {
         if p.is_empty() {
             return fail(format!("{what}: empty entry in `{text}`"));
         }
-        let x: f64 = p.parse().map_err(|_| Failure(format!("error: {what}: `{part}` is not a number")))?;
+        let x: f64 = p
+            .parse()
+            .map_err(|_| Failure(format!("error: {what}: `{part}` is not a number")))?;
         if !x.is_finite() {
             return fail(format!("{what}: `{part}` is not a finite number"));
         }

@@ -16,6 +16,8 @@
 //! Splitting the (n+1)-square matrices gives M, C, K and the base coupling
 //! kb = −K[q, x0], cb = −C[q, x0] in M q'' + C q' + K q = kb x0 + cb x0'.
 
+use std::ops::{Add, Mul, Neg, Sub};
+
 use crate::expr::{Expr, Func};
 use crate::model::{Axis, Coupling, Direction, DofKind, Model, Motion, Point};
 

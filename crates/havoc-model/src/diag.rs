@@ -146,7 +146,7 @@ impl Sources {
         };
         let placed = d
             .file
-            .and_then(|f| self.get(f).map(|(p, t)| (p, t)))
+            .and_then(|f| self.get(f))
             .zip(d.span);
         let Some(((path, text), span)) = placed else {
             let mut s = format!("{kind}: {}", d.message);

@@ -7,6 +7,7 @@
 //! as `Kq + Kr` readable and keeps structural zeros exactly zero.
 
 use std::fmt;
+use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A function the language allows in values.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -102,21 +103,6 @@ impl Expr {
         }
     }
 
-    /// The sum of two expressions, simplified.
-    pub fn add(a: Expr, b: Expr) -> Expr {
-        Expr::sum([a, b])
-    }
-
-    /// The difference of two expressions, simplified.
-    pub fn sub(a: Expr, b: Expr) -> Expr {
-        Expr::add(a, Expr::neg(b))
-    }
-
-    /// The negation of an expression, simplified.
-    pub fn neg(a: Expr) -> Expr {
-        Expr::mul(Expr::Const(-1.0), a)
-    }
-
     /// The sum of several expressions: flattened, constants folded, like terms
     /// (equal up to a constant factor) collected, zeros dropped.
     pub fn sum(terms: impl IntoIterator<Item = Expr>) -> Expr {
@@ -159,11 +145,6 @@ impl Expr {
         }
     }
 
-    /// The product of two expressions, simplified.
-    pub fn mul(a: Expr, b: Expr) -> Expr {
-        Expr::product([a, b])
-    }
-
     /// The product of several expressions: flattened, constants folded into a
     /// leading factor, ones dropped, zero absorbing.
     pub fn product(factors: impl IntoIterator<Item = Expr>) -> Expr {
@@ -193,17 +174,6 @@ impl Expr {
             rest.pop().unwrap_or(Expr::ZERO)
         } else {
             Expr::Mul(rest)
-        }
-    }
-
-    /// The quotient of two expressions, simplified.
-    pub fn div(a: Expr, b: Expr) -> Expr {
-        match (&a, &b) {
-            (_, Expr::Const(c)) if *c == 1.0 => a,
-            (Expr::Const(x), _) if *x == 0.0 => Expr::ZERO,
-            (Expr::Const(x), Expr::Const(y)) => Expr::Const(x / y),
-            (_, Expr::Const(y)) => Expr::mul(Expr::Const(1.0 / y), a),
-            _ => Expr::Div(Box::new(a), Box::new(b)),
         }
     }
 
@@ -306,6 +276,62 @@ impl Expr {
     /// Displays the expression with the parameters' names.
     pub fn display<'a>(&'a self, names: &'a [String]) -> impl fmt::Display + 'a {
         Shown { expr: self, names }
+    }
+}
+
+impl Add for Expr {
+    type Output = Expr;
+
+    /// The sum, simplified.
+    fn add(self, b: Expr) -> Expr {
+        let a = self;
+    Expr::sum([a, b])
+    }
+}
+
+impl Sub for Expr {
+    type Output = Expr;
+
+    /// The difference, simplified.
+    fn sub(self, b: Expr) -> Expr {
+        let a = self;
+    Expr::add(a, Expr::neg(b))
+    }
+}
+
+impl Neg for Expr {
+    type Output = Expr;
+
+    /// The negation, simplified.
+    fn neg(self) -> Expr {
+        let a = self;
+    Expr::mul(Expr::Const(-1.0), a)
+    }
+}
+
+impl Mul for Expr {
+    type Output = Expr;
+
+    /// The product, simplified.
+    fn mul(self, b: Expr) -> Expr {
+        let a = self;
+    Expr::product([a, b])
+    }
+}
+
+impl Div for Expr {
+    type Output = Expr;
+
+    /// The quotient, simplified.
+    fn div(self, b: Expr) -> Expr {
+        let a = self;
+    match (&a, &b) {
+        (_, Expr::Const(c)) if *c == 1.0 => a,
+        (Expr::Const(x), _) if *x == 0.0 => Expr::ZERO,
+        (Expr::Const(x), Expr::Const(y)) => Expr::Const(x / y),
+        (_, Expr::Const(y)) => Expr::mul(Expr::Const(1.0 / y), a),
+        _ => Expr::Div(Box::new(a), Box::new(b)),
+    }
     }
 }
 

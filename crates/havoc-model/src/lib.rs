@@ -25,6 +25,8 @@
 //! assert_eq!(num.kb, vec![1.0e4]);
 //! ```
 #![forbid(unsafe_code)]
+// Diagnostics are the cold path and carry their text, help and related places.
+#![allow(clippy::result_large_err)]
 
 pub mod ast;
 mod check;

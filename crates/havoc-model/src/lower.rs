@@ -2,6 +2,8 @@
 
 use crate::ast::{BinOp, Value, ValueExpr};
 use crate::diag::Diagnostic;
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
 use crate::expr::{Expr, Func};
 use crate::model::Param;
 use crate::units::{self, Dim};
@@ -84,7 +86,7 @@ impl Lowerer<'_> {
                                 Diagnostic::error(format!("unknown unit `{}`", sym.text), sym.span)
                             })?;
                             factor *= unit.factor.powi(i32::from(*p));
-                            dim = dim.mul(unit.dim.powi(*p));
+                            dim = dim.times(unit.dim.powi(*p));
                         }
                         (factor, dim)
                     }
@@ -153,8 +155,8 @@ impl Lowerer<'_> {
                         };
                         Ok((e, da))
                     }
-                    BinOp::Mul => Ok((Expr::mul(ea, eb), da.mul(db))),
-                    BinOp::Div => Ok((Expr::div(ea, eb), da.div(db))),
+                    BinOp::Mul => Ok((Expr::mul(ea, eb), da.times(db))),
+                    BinOp::Div => Ok((Expr::div(ea, eb), da.per(db))),
                 }
             }
             ValueExpr::Call(name, arg) => {

@@ -47,9 +47,12 @@ fn lex_error(text: &str, span: Span) -> Diagnostic {
             format!("this `{c}` closes nothing, or does not match the delimiter it closes"),
             "check the brackets, braces and parentheses before it",
         ),
-        Some('"') => ("this string is never closed".to_string(), "add the closing `\"`"),
+        Some('"') => (
+            "this string is never closed".to_string(),
+            "add the closing `\"`",
+        ),
         Some(c) => (
-            format!("`{c}` cannot start a token here"),
+            format!("the character {c:?} cannot start a token here"),
             "the model language uses Rust tokens: names, numbers, strings and punctuation",
         ),
         None => (
@@ -552,17 +555,18 @@ fn parse_element(input: ParseStream, kind: ElementKind, kw: Span) -> syn::Result
             let key = self::name(&content, "`k` or `c`")?;
             content.parse::<Token![=]>()?;
             let v = parse_value(&content)?;
-            let slot =
-                match key.text.as_str() {
-                    "k" => &mut k,
-                    "c" => &mut c,
-                    other => return Err(syn::Error::new(
+            let slot = match key.text.as_str() {
+                "k" => &mut k,
+                "c" => &mut c,
+                other => {
+                    return Err(syn::Error::new(
                         key.span.lo,
                         format!(
                             "unknown property `{other}`; expected `k` (stiffness) or `c` (damping)"
                         ),
-                    )),
-                };
+                    ))
+                }
+            };
             if slot.is_some() {
                 return Err(syn::Error::new(
                     key.span.lo,

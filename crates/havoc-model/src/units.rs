@@ -39,7 +39,7 @@ impl Dim {
     }
 
     /// The product of two quantities' dimensions.
-    pub fn mul(self, o: Dim) -> Dim {
+    pub fn times(self, o: Dim) -> Dim {
         Dim::new(
             self.mass + o.mass,
             self.length + o.length,
@@ -49,8 +49,8 @@ impl Dim {
     }
 
     /// The quotient of two quantities' dimensions.
-    pub fn div(self, o: Dim) -> Dim {
-        self.mul(o.powi(-1))
+    pub fn per(self, o: Dim) -> Dim {
+        self.times(o.powi(-1))
     }
 
     /// The dimension raised to an integer power.
@@ -258,7 +258,7 @@ pub fn format_in_kind(value: f64, kind: Kind) -> String {
     let factor = lookup(kind.display_unit).map_or(1.0, |u| u.factor);
     let v = format_number(value / factor);
     if kind.display_unit.is_empty() {
-        format!("{v}")
+        v
     } else {
         format!("{v} {}", kind.display_unit)
     }
@@ -290,7 +290,7 @@ mod tests {
 
     #[test]
     fn compound_dimensions_print_in_si() {
-        let stiffness = FORCE.div(LENGTH);
+        let stiffness = FORCE.per(LENGTH);
         assert_eq!(stiffness.to_string(), "kg/s^2");
         assert_eq!(Dim::new(1, 2, 0, 0).to_string(), "kg*m^2");
         assert_eq!(Dim::NONE.to_string(), "1");

@@ -30,7 +30,9 @@ pub fn undamped_modes(sys: &Evaluated, massless: &[bool]) -> Result<UndampedMode
     let m = matrix(n, &sys.m);
     let massive: Vec<usize> = (0..n).filter(|&i| !massless[i]).collect();
     let nodes: Vec<usize> = (0..n).filter(|&i| massless[i]).collect();
-    let pick = |a: &DMatrix<f64>, rows: &[usize], cols: &[usize]| DMatrix::from_fn(rows.len(), cols.len(), |i, j| a[(rows[i], cols[j])]);
+    let pick = |a: &DMatrix<f64>, rows: &[usize], cols: &[usize]| {
+        DMatrix::from_fn(rows.len(), cols.len(), |i, j| a[(rows[i], cols[j])])
+    };
     let kmm = pick(&k, &massive, &massive);
     let mmm = pick(&m, &massive, &massive);
     // Static condensation: x_n = T x_m with T = −K_nn⁻¹ K_nm.
@@ -40,10 +42,9 @@ pub fn undamped_modes(sys: &Evaluated, massless: &[bool]) -> Result<UndampedMode
         let knn = pick(&k, &nodes, &nodes);
         let knm = pick(&k, &nodes, &massive);
         let lu = knn.lu();
-        let t = lu
-            .solve(&(-knm))
-            .ok_or("a massless node has no static stiffness path, so it cannot be condensed out of the undamped problem")?;
-        t
+        lu.solve(&(-knm)).ok_or(
+            "a massless node has no static stiffness path, so it cannot be condensed out of the undamped problem",
+        )?
     };
     let kred = if nodes.is_empty() {
         kmm
@@ -51,7 +52,8 @@ pub fn undamped_modes(sys: &Evaluated, massless: &[bool]) -> Result<UndampedMode
         let kmn = pick(&k, &massive, &nodes);
         kmm + kmn * &transfer
     };
-    let chol = nalgebra::Cholesky::new(mmm).ok_or("the mass matrix is not positive definite on the massive DOFs")?;
+    let chol = nalgebra::Cholesky::new(mmm)
+        .ok_or("the mass matrix is not positive definite on the massive DOFs")?;
     let l = chol.l();
     let linv = l
         .clone()

@@ -6,6 +6,10 @@
 //! and executed at every frequency. The code generator emits the same plan as
 //! straight-line code; the interpreter walks it.
 
+/// The updates of one sub-diagonal entry ik of a column: its slot and the
+/// (slot ij, slot jk) pairs it updates.
+pub type RowUpdates = (usize, Vec<(usize, usize)>);
+
 /// A symbolic factorisation of a symmetric sparsity pattern.
 #[derive(Clone, Debug)]
 pub struct Plan {
@@ -22,7 +26,7 @@ pub struct Plan {
     pub columns: Vec<Vec<(usize, usize)>>,
     /// For each column k and each row i below the diagonal: the slot ik and
     /// the updates `a[ij] -= (a[ik] / d_k) * a[jk]` as (slot ij, slot jk).
-    pub updates: Vec<Vec<(usize, Vec<(usize, usize)>)>>,
+    pub updates: Vec<Vec<RowUpdates>>,
     /// How many slots are fill-in (structurally zero in Z but not in L).
     pub fill: usize,
 }
@@ -162,7 +166,7 @@ mod tests {
 
     #[test]
     fn a_chain_needs_no_fill() {
-        let n = 6;
+        let n: usize = 6;
         let pattern: Vec<Vec<bool>> = (0..n)
             .map(|i| (0..n).map(|j| i.abs_diff(j) <= 1).collect())
             .collect();
@@ -180,6 +184,8 @@ mod tests {
             .collect();
         let plan = Plan::new(&pattern);
         assert_eq!(plan.fill, 0);
-        assert_eq!(*plan.order.last().unwrap(), 0);
+        // Once only the hub and one leaf remain they tie; before that the hub waits.
+        let hub_at = plan.order.iter().position(|&i| i == 0).unwrap();
+        assert!(hub_at >= n - 2, "hub eliminated at step {hub_at}");
     }
 }

@@ -150,7 +150,9 @@ impl Solver {
                 .iter()
                 .map(|&(_, s)| self.work[s].norm())
                 .fold(d.norm(), f64::max);
-            if !(d.norm() > PIVOT_TOLERANCE * scale) {
+            // NaN pivots fail this test too.
+            let safe = d.norm() > PIVOT_TOLERANCE * scale;
+            if !safe {
                 stable = false;
                 break;
             }

@@ -21,21 +21,46 @@ pub struct Args {
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
     let model = load_checked(&args.file, args.model.as_deref(), err)?;
     let lineage = if model.lineage.len() > 1 {
-        format!(" (extends {})", model.lineage[..model.lineage.len() - 1].join(" <- "))
+        format!(
+            " (extends {})",
+            model.lineage[..model.lineage.len() - 1].join(" <- ")
+        )
     } else {
         String::new()
     };
-    writeln!(out, "{}: model `{}`{lineage} is valid", args.file.display(), model.name)?;
-    let massless = model.dofs.iter().filter(|d| matches!(d.kind, DofKind::Node(_))).count();
+    writeln!(
+        out,
+        "{}: model `{}`{lineage} is valid",
+        args.file.display(),
+        model.name
+    )?;
+    let massless = model
+        .dofs
+        .iter()
+        .filter(|d| matches!(d.kind, DofKind::Node(_)))
+        .count();
     writeln!(
         out,
         "  {} DOFs{}: {}",
         model.dofs.len(),
-        if massless > 0 { format!(" ({massless} massless)") } else { String::new() },
+        if massless > 0 {
+            format!(" ({massless} massless)")
+        } else {
+            String::new()
+        },
         model.dof_names().join(", ")
     )?;
-    writeln!(out, "  {} parameters: {}", model.params.len(), model.param_names().join(", "))?;
-    let torsion = model.elements.iter().filter(|e| matches!(e.coupling, Coupling::Torsion(..))).count();
+    writeln!(
+        out,
+        "  {} parameters: {}",
+        model.params.len(),
+        model.param_names().join(", ")
+    )?;
+    let torsion = model
+        .elements
+        .iter()
+        .filter(|e| matches!(e.coupling, Coupling::Torsion(..)))
+        .count();
     writeln!(
         out,
         "  {} ({} translational, {torsion} torsional), {}, {}",
@@ -48,7 +73,12 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         out,
         "  {} outputs: {}",
         model.outputs.len(),
-        model.outputs.iter().map(|o| o.name.as_str()).collect::<Vec<_>>().join(", ")
+        model
+            .outputs
+            .iter()
+            .map(|o| o.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
     )?;
     Ok(())
 }

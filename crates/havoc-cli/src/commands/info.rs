@@ -34,8 +34,19 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
             DofKind::BodyRot(b) => format!("body {} rotation (rad)", model.bodies[*b].name),
         };
         let mass = num.m[i * num.n + i];
-        let unit = if matches!(d.kind, DofKind::BodyRot(_)) { "kg*m^2" } else { "kg" };
-        writeln!(out, "  {:>2}  {:<12} {:<32} {} {unit}", i + 1, d.name, what, fmt(mass))?;
+        let unit = if matches!(d.kind, DofKind::BodyRot(_)) {
+            "kg*m^2"
+        } else {
+            "kg"
+        };
+        writeln!(
+            out,
+            "  {:>2}  {:<12} {:<32} {} {unit}",
+            i + 1,
+            d.name,
+            what,
+            fmt(mass)
+        )?;
     }
     writeln!(out, "\nparameters ({}):", model.params.len())?;
     for (p, &v) in model.params.iter().zip(&l.values) {
@@ -43,9 +54,19 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
             .range
             .map(|(lo, hi)| format!("  in {} ..= {}", p.format(lo), p.format(hi)))
             .unwrap_or_default();
-        let marker = if (v - p.default).abs() > 0.0 { "  (set)" } else { "" };
+        let marker = if (v - p.default).abs() > 0.0 {
+            "  (set)"
+        } else {
+            ""
+        };
         let fixed = if p.fixed { "  (fixed)" } else { "" };
-        writeln!(out, "  {:<12} {:<20} {}{range}{fixed}{marker}", p.name, p.kind.name, p.format(v))?;
+        writeln!(
+            out,
+            "  {:<12} {:<20} {}{range}{fixed}{marker}",
+            p.name,
+            p.kind.name,
+            p.format(v)
+        )?;
     }
     writeln!(out, "\nundamped natural frequencies:")?;
     match havoc::modal::undamped_modes(&num, &l.eqs.massless) {

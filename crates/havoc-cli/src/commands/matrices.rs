@@ -33,7 +33,8 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     let l = load(&args.model, err)?;
     let num = l.eqs.evaluate(&l.values);
     let n = num.n;
-    let rows = |flat: &[f64]| -> Vec<Vec<f64>> { flat.chunks(n.max(1)).map(<[f64]>::to_vec).collect() };
+    let rows =
+        |flat: &[f64]| -> Vec<Vec<f64>> { flat.chunks(n.max(1)).map(<[f64]>::to_vec).collect() };
     let outputs: serde_json::Map<String, serde_json::Value> = l
         .model
         .outputs

@@ -86,7 +86,9 @@ fn grid(args: &Args) -> Result<Vec<f64>, Failure> {
         return fail(format!("--freq {spec}: frequencies must not be negative"));
     }
     if b <= a {
-        return fail(format!("--freq {spec}: the range is empty or reversed (B must be above A)"));
+        return fail(format!(
+            "--freq {spec}: the range is empty or reversed (B must be above A)"
+        ));
     }
     if let Some(step) = args.step {
         let g = Grid::with_step(a, b, step).map_err(|e| Failure(format!("error: --step: {e}")))?;
@@ -94,10 +96,14 @@ fn grid(args: &Args) -> Result<Vec<f64>, Failure> {
     }
     let points = args.points.unwrap_or(500);
     if points < 2 {
-        return fail(format!("--points {points}: a range needs at least 2 points"));
+        return fail(format!(
+            "--points {points}: a range needs at least 2 points"
+        ));
     }
     if args.log && a <= 0.0 {
-        return fail(format!("--freq {spec} --log: a logarithmic range must start above 0 Hz"));
+        return fail(format!(
+            "--freq {spec} --log: a logarithmic range must start above 0 Hz"
+        ));
     }
     Ok(Grid::Range {
         a,
@@ -110,7 +116,11 @@ fn grid(args: &Args) -> Result<Vec<f64>, Failure> {
 
 fn columns(args: &Args, names: &[&str]) -> Result<Vec<(String, Column)>, Failure> {
     let Some(list) = &args.outputs else {
-        return Ok(names.iter().enumerate().map(|(i, n)| (n.to_string(), Column::Output(i))).collect());
+        return Ok(names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.to_string(), Column::Output(i)))
+            .collect());
     };
     let mut cols = Vec::new();
     for part in list.split(',').map(str::trim) {
@@ -138,7 +148,10 @@ fn phase_deg(z: Complex64) -> f64 {
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
     let l = load(&args.model, err)?;
     if l.model.input.is_none() {
-        return fail(format!("model `{}` declares no input, so it has no response to sweep", l.model.name));
+        return fail(format!(
+            "model `{}` declares no input, so it has no response to sweep",
+            l.model.name
+        ));
     }
     let freqs = grid(args)?;
     let names: Vec<&str> = l.model.outputs.iter().map(|o| o.name.as_str()).collect();
@@ -148,17 +161,20 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     let mut rows: Vec<Vec<Complex64>> = Vec::with_capacity(freqs.len());
     for &f in &freqs {
         let omega = 2.0 * std::f64::consts::PI * f;
-        let r = solver.response(omega).map_err(|e| Failure(format!("error: at {f} Hz: {e}")))?;
+        let r = solver
+            .response(omega)
+            .map_err(|e| Failure(format!("error: at {f} Hz: {e}")))?;
         let mut row = Vec::with_capacity(cols.len());
         for (name, c) in &cols {
-            let v = match c {
-                Column::Output(i) => r.outputs[*i],
-                Column::Impedance | Column::ApparentMass if f == 0.0 => {
-                    return fail(format!("{name} is not defined at 0 Hz (the input does not move at zero frequency)"))
-                }
-                Column::Impedance => r.impedance(omega),
-                Column::ApparentMass => r.apparent_mass(omega),
-            };
+            let v =
+                match c {
+                    Column::Output(i) => r.outputs[*i],
+                    Column::Impedance | Column::ApparentMass if f == 0.0 => return fail(format!(
+                        "{name} is not defined at 0 Hz (the input does not move at zero frequency)"
+                    )),
+                    Column::Impedance => r.impedance(omega),
+                    Column::ApparentMass => r.apparent_mass(omega),
+                };
             row.push(v);
         }
         rows.push(row);
