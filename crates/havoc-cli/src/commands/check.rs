@@ -41,8 +41,8 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         .count();
     writeln!(
         out,
-        "  {} DOFs{}: {}",
-        model.dofs.len(),
+        "  {}{}: {}",
+        plural(model.dofs.len(), "DOF"),
         if massless > 0 {
             format!(" ({massless} massless)")
         } else {
@@ -52,8 +52,8 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     )?;
     writeln!(
         out,
-        "  {} parameters: {}",
-        model.params.len(),
+        "  {}: {}",
+        plural(model.params.len(), "parameter"),
         model.param_names().join(", ")
     )?;
     let torsion = model
@@ -71,8 +71,8 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     )?;
     writeln!(
         out,
-        "  {} outputs: {}",
-        model.outputs.len(),
+        "  {}: {}",
+        plural(model.outputs.len(), "output"),
         model
             .outputs
             .iter()
