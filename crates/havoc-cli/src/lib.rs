@@ -31,6 +31,10 @@ enum Command {
     Sweep(commands::sweep::Args),
     /// The evaluated M, C, K, kb, cb in SI.
     Matrices(commands::matrices::Args),
+    /// Undamped and damped natural frequencies, damping ratios, mode shapes.
+    Modes(commands::modes::Args),
+    /// Time response from rest to a sine or a sampled handle motion.
+    Simulate(commands::simulate::Args),
 }
 
 /// Runs the program with `args` (program name first); returns the exit code.
@@ -53,6 +57,8 @@ pub fn run(args: &[String], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         Command::Info(a) => commands::info::run(&a, out, err),
         Command::Sweep(a) => commands::sweep::run(&a, out, err),
         Command::Matrices(a) => commands::matrices::run(&a, out, err),
+        Command::Modes(a) => commands::modes::run(&a, out, err),
+        Command::Simulate(a) => commands::simulate::run(&a, out, err),
     };
     match result {
         Ok(()) => 0,

@@ -144,10 +144,7 @@ impl Sources {
             Severity::Error => "error",
             Severity::Warning => "warning",
         };
-        let placed = d
-            .file
-            .and_then(|f| self.get(f))
-            .zip(d.span);
+        let placed = d.file.and_then(|f| self.get(f)).zip(d.span);
         let Some(((path, text), span)) = placed else {
             let mut s = format!("{kind}: {}", d.message);
             if let Some(h) = &d.help {

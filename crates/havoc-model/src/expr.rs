@@ -285,7 +285,7 @@ impl Add for Expr {
     /// The sum, simplified.
     fn add(self, b: Expr) -> Expr {
         let a = self;
-    Expr::sum([a, b])
+        Expr::sum([a, b])
     }
 }
 
@@ -295,7 +295,7 @@ impl Sub for Expr {
     /// The difference, simplified.
     fn sub(self, b: Expr) -> Expr {
         let a = self;
-    Expr::add(a, Expr::neg(b))
+        Expr::add(a, Expr::neg(b))
     }
 }
 
@@ -305,7 +305,7 @@ impl Neg for Expr {
     /// The negation, simplified.
     fn neg(self) -> Expr {
         let a = self;
-    Expr::mul(Expr::Const(-1.0), a)
+        Expr::mul(Expr::Const(-1.0), a)
     }
 }
 
@@ -315,7 +315,7 @@ impl Mul for Expr {
     /// The product, simplified.
     fn mul(self, b: Expr) -> Expr {
         let a = self;
-    Expr::product([a, b])
+        Expr::product([a, b])
     }
 }
 
@@ -325,13 +325,13 @@ impl Div for Expr {
     /// The quotient, simplified.
     fn div(self, b: Expr) -> Expr {
         let a = self;
-    match (&a, &b) {
-        (_, Expr::Const(c)) if *c == 1.0 => a,
-        (Expr::Const(x), _) if *x == 0.0 => Expr::ZERO,
-        (Expr::Const(x), Expr::Const(y)) => Expr::Const(x / y),
-        (_, Expr::Const(y)) => Expr::mul(Expr::Const(1.0 / y), a),
-        _ => Expr::Div(Box::new(a), Box::new(b)),
-    }
+        match (&a, &b) {
+            (_, Expr::Const(c)) if *c == 1.0 => a,
+            (Expr::Const(x), _) if *x == 0.0 => Expr::ZERO,
+            (Expr::Const(x), Expr::Const(y)) => Expr::Const(x / y),
+            (_, Expr::Const(y)) => Expr::mul(Expr::Const(1.0 / y), a),
+            _ => Expr::Div(Box::new(a), Box::new(b)),
+        }
     }
 }
 

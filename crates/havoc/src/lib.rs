@@ -10,6 +10,7 @@ pub mod modal;
 pub mod plan;
 pub mod solver;
 pub mod sweep;
+pub mod timedomain;
 
 pub use havoc_model as model;
 pub use solver::{Response, SolveError, Solver};

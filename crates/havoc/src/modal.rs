@@ -85,3 +85,71 @@ pub fn undamped_modes(sys: &Evaluated, massless: &[bool]) -> Result<UndampedMode
         shapes,
     })
 }
+
+/// One damped mode: a complex eigenvalue pair of the first-order system.
+#[derive(Clone, Debug)]
+pub struct DampedMode {
+    /// Undamped-equivalent natural frequency |λ|/2π (Hz).
+    pub natural_hz: f64,
+    /// Damped natural frequency Im λ/2π (Hz); 0 for an overdamped (real) mode.
+    pub damped_hz: f64,
+    /// Damping ratio −Re λ/|λ|.
+    pub damping_ratio: f64,
+    /// The eigenvalue (1/s).
+    pub eigenvalue: num_complex::Complex64,
+    /// The mode shape over all DOFs, scaled so its largest entry is 1.
+    pub shape: Vec<num_complex::Complex64>,
+}
+
+/// Damped modes from the eigenvalues of the state matrix (massless nodes are
+/// first-order states there, see [`crate::timedomain`]). Oscillatory modes
+/// are listed once (positive imaginary part), sorted by natural frequency.
+pub fn damped_modes(sys: &Evaluated, massless: &[bool]) -> Result<Vec<DampedMode>, String> {
+    use num_complex::Complex64;
+    let ss = crate::timedomain::StateSpace::new(sys, massless)?;
+    let size = ss.a.nrows();
+    let a = faer::Mat::<f64>::from_fn(size, size, |i, j| ss.a[(i, j)]);
+    let eig = a
+        .eigen()
+        .map_err(|e| format!("the eigenvalue solver did not converge: {e:?}"))?;
+    let values = eig.S();
+    let vectors = eig.U();
+    let mut modes = Vec::new();
+    for k in 0..size {
+        let l = values[k];
+        let lambda = Complex64::new(l.re, l.im);
+        if lambda.im < -1e-9 * lambda.norm() {
+            continue; // the conjugate of a listed mode
+        }
+        let mut shape = vec![Complex64::new(0.0, 0.0); ss.n];
+        let nm = ss.massive.len();
+        for (i, &d) in ss.massive.iter().enumerate() {
+            let v = vectors[(i, k)];
+            shape[d] = Complex64::new(v.re, v.im);
+        }
+        for (i, &d) in ss.nodes.iter().enumerate() {
+            let v = vectors[(2 * nm + i, k)];
+            shape[d] = Complex64::new(v.re, v.im);
+        }
+        let largest = shape
+            .iter()
+            .copied()
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+            .unwrap_or(Complex64::new(1.0, 0.0));
+        if largest.norm() > 0.0 {
+            for s in &mut shape {
+                *s /= largest;
+            }
+        }
+        let norm = lambda.norm();
+        modes.push(DampedMode {
+            natural_hz: norm / (2.0 * std::f64::consts::PI),
+            damped_hz: lambda.im.max(0.0) / (2.0 * std::f64::consts::PI),
+            damping_ratio: if norm > 0.0 { -lambda.re / norm } else { 0.0 },
+            eigenvalue: lambda,
+            shape,
+        });
+    }
+    modes.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
+    Ok(modes)
+}

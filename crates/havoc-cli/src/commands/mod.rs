@@ -3,4 +3,6 @@
 pub mod check;
 pub mod info;
 pub mod matrices;
+pub mod modes;
+pub mod simulate;
 pub mod sweep;

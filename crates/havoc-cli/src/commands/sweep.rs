@@ -166,15 +166,16 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
             .map_err(|e| Failure(format!("error: at {f} Hz: {e}")))?;
         let mut row = Vec::with_capacity(cols.len());
         for (name, c) in &cols {
-            let v =
-                match c {
-                    Column::Output(i) => r.outputs[*i],
-                    Column::Impedance | Column::ApparentMass if f == 0.0 => return fail(format!(
+            let v = match c {
+                Column::Output(i) => r.outputs[*i],
+                Column::Impedance | Column::ApparentMass if f == 0.0 => {
+                    return fail(format!(
                         "{name} is not defined at 0 Hz (the input does not move at zero frequency)"
-                    )),
-                    Column::Impedance => r.impedance(omega),
-                    Column::ApparentMass => r.apparent_mass(omega),
-                };
+                    ))
+                }
+                Column::Impedance => r.impedance(omega),
+                Column::ApparentMass => r.apparent_mass(omega),
+            };
             row.push(v);
         }
         rows.push(row);

@@ -1,0 +1,188 @@
+//! `havoc simulate FILE (--sine F:A:D | --input CSV) [--dt S]`: the time
+//! response from rest, exact by the matrix exponential, as CSV `t,<dof>,...`.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use havoc::timedomain::StateSpace;
+
+use crate::common::{fail, load, with_output, Failure, ModelArgs};
+
+/// Output formats of `havoc simulate`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default)]
+pub enum Format {
+    /// `t,<dof>,...` in SI.
+    #[default]
+    Csv,
+}
+
+/// Arguments of `havoc simulate`.
+#[derive(clap::Args, Debug)]
+#[command(group(clap::ArgGroup::new("excitation").required(true).args(["sine", "input"])))]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// A sine handle motion: frequency (Hz), amplitude (m), duration (s).
+    #[arg(long, value_name = "F_HZ:AMPLITUDE_M:DURATION_S")]
+    sine: Option<String>,
+    /// A handle motion from a CSV file with columns `t,x0` (s, m).
+    #[arg(long, value_name = "CSV")]
+    input: Option<PathBuf>,
+    /// Time step (s). Default: 1/100 of the sine's period, or the input's own spacing.
+    #[arg(long, value_name = "S")]
+    dt: Option<f64>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Csv)]
+    format: Format,
+    /// Write to this file instead of standard output.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+}
+
+/// Parses `--sine F:A:D`.
+fn parse_sine(spec: &str) -> Result<(f64, f64, f64), Failure> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    let nums: Vec<Option<f64>> = parts
+        .iter()
+        .map(|p| p.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect();
+    match nums.as_slice() {
+        [Some(f), Some(a), Some(d)] => {
+            if *f <= 0.0 {
+                return fail(format!("--sine {spec}: the frequency must be above 0 Hz"));
+            }
+            if *d <= 0.0 {
+                return fail(format!("--sine {spec}: the duration must be above 0 s"));
+            }
+            Ok((*f, *a, *d))
+        }
+        _ => fail(format!("--sine {spec}: expected F_HZ:AMPLITUDE_M:DURATION_S, three finite numbers such as 8:0.001:2")),
+    }
+}
+
+/// Reads a `t,x0` CSV: at least two rows, increasing times, finite values.
+pub fn read_input(path: &std::path::Path) -> Result<(Vec<f64>, Vec<f64>), Failure> {
+    let shown = path.display();
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| Failure(format!("error: cannot read {shown}: {e}")))?;
+    let headers = reader
+        .headers()
+        .map_err(|e| Failure(format!("error: {shown}: {e}")))?
+        .clone();
+    let col = |name: &str| headers.iter().position(|h| h == name);
+    let (Some(ct), Some(cx)) = (col("t"), col("x0")) else {
+        return fail(format!(
+            "{shown}: expected a header with columns `t,x0`, found `{}`",
+            headers.iter().collect::<Vec<_>>().join(",")
+        ));
+    };
+    let (mut t, mut x) = (Vec::new(), Vec::new());
+    for (row, rec) in reader.records().enumerate() {
+        let line = row + 2;
+        let rec = rec.map_err(|e| Failure(format!("error: {shown}:{line}: {e}")))?;
+        let get = |c: usize, what: &str| -> Result<f64, Failure> {
+            let text = rec.get(c).unwrap_or("");
+            text.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    Failure(format!(
+                        "error: {shown}:{line}: {what} `{text}` is not a finite number"
+                    ))
+                })
+        };
+        let (tv, xv) = (get(ct, "t")?, get(cx, "x0")?);
+        if let Some(&prev) = t.last() {
+            if tv <= prev {
+                return fail(format!(
+                    "{shown}:{line}: times must increase, but {tv} follows {prev}"
+                ));
+            }
+        }
+        t.push(tv);
+        x.push(xv);
+    }
+    if t.len() < 2 {
+        return fail(format!("{shown}: needs at least two samples"));
+    }
+    Ok((t, x))
+}
+
+/// Resamples (t, x) on a uniform grid of step `dt` by linear interpolation.
+fn resample(t: &[f64], x: &[f64], dt: f64) -> Vec<f64> {
+    let span = t[t.len() - 1] - t[0];
+    let steps = (span / dt + 1e-9).floor() as usize;
+    let mut j = 0;
+    (0..=steps)
+        .map(|k| {
+            let tk = t[0] + k as f64 * dt;
+            while j + 2 < t.len() && t[j + 1] < tk {
+                j += 1;
+            }
+            let s = ((tk - t[j]) / (t[j + 1] - t[j])).clamp(0.0, 1.0);
+            x[j] + s * (x[j + 1] - x[j])
+        })
+        .collect()
+}
+
+/// Runs `havoc simulate`.
+pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
+    if let Some(dt) = args.dt {
+        if !(dt.is_finite() && dt > 0.0) {
+            return fail(format!(
+                "--dt {dt}: the time step must be a positive number of seconds"
+            ));
+        }
+    }
+    let l = load(&args.model, err)?;
+    let num = l.eqs.evaluate(&l.values);
+    let ss = StateSpace::new(&num, &l.eqs.massless).map_err(|e| Failure(format!("error: {e}")))?;
+    let mut rows: Vec<(f64, Vec<f64>)> = Vec::new();
+    if let Some(spec) = &args.sine {
+        let (f, a, d) = parse_sine(spec)?;
+        let dt = args.dt.unwrap_or(1.0 / (100.0 * f)).min(d);
+        let steps = (d / dt + 1e-9).floor() as usize;
+        if steps > 50_000_000 {
+            return fail(format!(
+                "--sine {spec} with --dt {dt}: {steps} steps is too many; use a larger --dt"
+            ));
+        }
+        ss.simulate_sine(f, a, dt, steps, |t, q| rows.push((t, q.to_vec())));
+    } else if let Some(path) = &args.input {
+        let (t, x) = read_input(path)?;
+        let (t0, samples, dt) = match args.dt {
+            Some(dt) => (t[0], resample(&t, &x, dt), dt),
+            None => {
+                let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+                let uniform = t
+                    .windows(2)
+                    .all(|w| ((w[1] - w[0]) - dt).abs() <= 1e-6 * dt);
+                if !uniform {
+                    return fail(format!(
+                        "{}: the time steps are not uniform; give --dt to resample the input",
+                        path.display()
+                    ));
+                }
+                (t[0], x, dt)
+            }
+        };
+        ss.simulate_samples(&samples, dt, |tk, q| rows.push((t0 + tk, q.to_vec())));
+    }
+    let names = l.model.dof_names();
+    with_output(args.output.as_deref(), out, |w| match args.format {
+        Format::Csv => {
+            let mut csv = csv::Writer::from_writer(w);
+            let mut header = vec!["t".to_string()];
+            header.extend(names.iter().cloned());
+            csv.write_record(&header)?;
+            for (t, q) in &rows {
+                let mut rec = vec![t.to_string()];
+                rec.extend(q.iter().map(f64::to_string));
+                csv.write_record(&rec)?;
+            }
+            csv.flush()
+        }
+    })
+}
