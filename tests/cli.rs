@@ -336,3 +336,93 @@ fn check_and_info_describe_the_model() {
     assert_eq!(missing.code, 2);
     assert!(missing.stderr.contains("cannot read /no/such/file.havoc"));
 }
+
+#[test]
+fn simulate_writes_dof_columns_and_matches_the_sine_response() {
+    let run = havoc(&[
+        "simulate",
+        &path("sdof"),
+        "--sine",
+        "10:0.002:3",
+        "--dt",
+        "0.0005",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let mut lines = run.stdout.lines();
+    assert_eq!(lines.next().unwrap(), "t,x1");
+    let rows: Vec<(f64, f64)> = lines
+        .map(|l| {
+            let mut it = l.split(',').map(|x| x.parse::<f64>().unwrap());
+            (it.next().unwrap(), it.next().unwrap())
+        })
+        .collect();
+    assert_eq!(rows.len(), 6001);
+    // After the transient (ζ = 0.1 at 31.8 Hz decays in well under 1 s) the
+    // peak is |T(10 Hz)| times the amplitude.
+    let (m, k, c) = (1.0f64, 4.0e4f64, 40.0f64);
+    let w = 2.0 * std::f64::consts::PI * 10.0;
+    let t = ((k * k + (w * c).powi(2)) / ((k - w * w * m).powi(2) + (w * c).powi(2))).sqrt();
+    let peak = rows
+        .iter()
+        .filter(|r| r.0 > 2.0)
+        .map(|r| r.1.abs())
+        .fold(0.0, f64::max);
+    assert!(
+        (peak - 0.002 * t).abs() < 0.002 * t * 2e-3,
+        "{peak} vs {}",
+        0.002 * t
+    );
+}
+
+#[test]
+fn simulate_reads_sampled_input_and_rejects_bad_csv() {
+    let dir = std::env::temp_dir().join(format!("havoc-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = dir.join("good.csv");
+    let mut text = String::from("t,x0\n");
+    for i in 0..=200 {
+        let t = i as f64 * 1e-3;
+        text.push_str(&format!(
+            "{t},{}\n",
+            1e-3 * (2.0 * std::f64::consts::PI * 20.0 * t).sin()
+        ));
+    }
+    std::fs::write(&good, text).unwrap();
+    let run = havoc(&[
+        "simulate",
+        &path("hand8_isolator"),
+        "--input",
+        good.to_str().unwrap(),
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stdout.starts_with("t,xq,xr,xf,xw,xa,ux,uy,th,n1,n2\n"));
+    assert_eq!(run.stdout.lines().count(), 202);
+    for (name, body, msg) in [
+        (
+            "header.csv",
+            "time,x\n0,0\n1,1\n",
+            "expected a header with columns `t,x0`",
+        ),
+        (
+            "nan.csv",
+            "t,x0\n0,0\n0.1,abc\n",
+            "x0 `abc` is not a finite number",
+        ),
+        (
+            "order.csv",
+            "t,x0\n0,0\n0.2,1\n0.1,2\n",
+            "times must increase",
+        ),
+        ("short.csv", "t,x0\n0,0\n", "at least two samples"),
+        ("uneven.csv", "t,x0\n0,0\n0.1,1\n0.3,2\n", "not uniform"),
+    ] {
+        let p = dir.join(name);
+        std::fs::write(&p, body).unwrap();
+        let run = havoc(&["simulate", &path("sdof"), "--input", p.to_str().unwrap()]);
+        assert_eq!(run.code, 2, "{name}");
+        assert!(run.stderr.contains(msg), "{name}: {}", run.stderr);
+    }
+    let run = havoc(&["simulate", &path("sdof"), "--sine", "10:1"]);
+    assert_eq!(run.code, 2);
+    assert!(run.stderr.contains("expected F_HZ:AMPLITUDE_M:DURATION_S"));
+}

@@ -33,6 +33,8 @@ enum Command {
     Matrices(commands::matrices::Args),
     /// Undamped and damped natural frequencies, damping ratios, mode shapes.
     Modes(commands::modes::Args),
+    /// The reference study: RMS tables, reductions, figures, validation, report.
+    Reproduce(commands::reproduce::Args),
     /// Time response from rest to a sine or a sampled handle motion.
     Simulate(commands::simulate::Args),
 }
@@ -58,6 +60,7 @@ pub fn run(args: &[String], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         Command::Sweep(a) => commands::sweep::run(&a, out, err),
         Command::Matrices(a) => commands::matrices::run(&a, out, err),
         Command::Modes(a) => commands::modes::run(&a, out, err),
+        Command::Reproduce(a) => commands::reproduce::run(&a, out, err),
         Command::Simulate(a) => commands::simulate::run(&a, out, err),
     };
     match result {

@@ -8,7 +8,10 @@
 
 pub mod modal;
 pub mod plan;
+pub mod plot;
+pub mod report;
 pub mod solver;
+pub mod study;
 pub mod sweep;
 pub mod timedomain;
 

@@ -1,0 +1,103 @@
+//! Modal analysis against closed forms and an independent eigen route.
+
+use havoc::modal::{damped_modes, undamped_modes};
+use havoc_tests::{havoc, load, model_path, rel};
+use nalgebra::DMatrix;
+
+const TAU: f64 = 2.0 * std::f64::consts::PI;
+
+#[test]
+fn sdof_natural_and_damped_frequency() {
+    let model = load(&model_path("sdof"));
+    let eqs = havoc_model::derive(&model);
+    let num = eqs.evaluate(&model.defaults());
+    let (m, k, c): (f64, f64, f64) = (1.0, 4.0e4, 40.0);
+    let fn_ = (k / m).sqrt() / TAU;
+    let zeta = c / (2.0 * (k * m).sqrt());
+    let u = undamped_modes(&num, &eqs.massless).unwrap();
+    assert!(rel(u.freqs_hz[0], fn_) < 1e-12);
+    let d = damped_modes(&num, &eqs.massless).unwrap();
+    assert_eq!(d.len(), 1);
+    assert!(rel(d[0].natural_hz, fn_) < 1e-10);
+    assert!(rel(d[0].damping_ratio, zeta) < 1e-10);
+    assert!(rel(d[0].damped_hz, fn_ * (1.0 - zeta * zeta).sqrt()) < 1e-10);
+}
+
+#[test]
+fn two_dof_chain_roots_of_the_characteristic_quadratic() {
+    let model = load(&model_path("chain2"));
+    let eqs = havoc_model::derive(&model);
+    let num = eqs.evaluate(&model.defaults());
+    let (m1, m2, k1, k2): (f64, f64, f64, f64) = (0.5, 0.2, 2.0e4, 8.0e3);
+    // det(K − λM) = m1 m2 λ² − (m1 k2 + m2 (k1 + k2)) λ + k1 k2
+    let (a, b, c) = (m1 * m2, -(m1 * k2 + m2 * (k1 + k2)), k1 * k2);
+    let disc = (b * b - 4.0 * a * c).sqrt();
+    let l1 = (-b - disc) / (2.0 * a);
+    let l2 = (-b + disc) / (2.0 * a);
+    let u = undamped_modes(&num, &eqs.massless).unwrap();
+    assert!(rel(u.freqs_hz[0], l1.sqrt() / TAU) < 1e-12);
+    assert!(rel(u.freqs_hz[1], l2.sqrt() / TAU) < 1e-12);
+    // Mass-normalised shapes: φᵀ M φ = 1 and φᵀ K φ = ω².
+    let mm = DMatrix::from_row_slice(2, 2, &num.m);
+    let kk = DMatrix::from_row_slice(2, 2, &num.k);
+    for (i, l) in [l1, l2].iter().enumerate() {
+        let phi = u.shapes.column(i);
+        assert!(((phi.transpose() * &mm * phi)[(0, 0)] - 1.0).abs() < 1e-12);
+        assert!(rel((phi.transpose() * &kk * phi)[(0, 0)], *l) < 1e-10);
+    }
+}
+
+/// ω² from the eigenvalues of K⁻¹M: μ = 1/ω², and massless DOFs give μ = 0.
+fn independent_frequencies(num: &havoc_model::Evaluated) -> Vec<f64> {
+    let n = num.n;
+    let k = DMatrix::from_row_slice(n, n, &num.k);
+    let m = DMatrix::from_row_slice(n, n, &num.m);
+    let kinv_m = k.try_inverse().unwrap() * m;
+    let mus = kinv_m.complex_eigenvalues();
+    let largest = mus.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let mut f: Vec<f64> = mus
+        .iter()
+        .filter(|z| z.norm() > 1e-9 * largest)
+        .map(|z| (1.0 / z.re).sqrt() / TAU)
+        .collect();
+    f.sort_by(f64::total_cmp);
+    f
+}
+
+#[test]
+fn reference_models_match_an_independent_eigen_computation() {
+    for variant in ["hand8", "hand8_isolator", "hand8_isolator_dva"] {
+        let model = load(&model_path(variant));
+        let eqs = havoc_model::derive(&model);
+        for beta in [0.0f64, 90.0, 135.0] {
+            let mut v = model.defaults();
+            v[model.param_index("beta").unwrap()] = beta.to_radians();
+            let num = eqs.evaluate(&v);
+            let want = independent_frequencies(&num);
+            let got = undamped_modes(&num, &eqs.massless).unwrap().freqs_hz;
+            assert_eq!(got.len(), want.len(), "{variant}");
+            for (g, w) in got.iter().zip(&want) {
+                assert!(rel(*g, *w) < 1e-9, "{variant} beta={beta}: {g} vs {w}");
+            }
+            // Damped modes: every eigenvalue λ makes Z(λ) = K + λC + λ²M singular.
+            let n = num.n;
+            for mode in damped_modes(&num, &eqs.massless).unwrap() {
+                let l = mode.eigenvalue;
+                let z = DMatrix::from_fn(n, n, |i, j| {
+                    num.k[i * n + j] + l * num.c[i * n + j] + l * l * num.m[i * n + j]
+                });
+                let x = nalgebra::DVector::from_vec(mode.shape.clone());
+                let residual = (&z * &x).norm() / (z.norm() * x.norm());
+                assert!(residual < 1e-9, "{variant}: residual {residual} at {l}");
+            }
+        }
+    }
+}
+
+#[test]
+fn modes_command_prints_both_kinds() {
+    let run = havoc(&["modes", model_path("sdof").to_str().unwrap()]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run.stdout.contains("31.8309886184"), "{}", run.stdout);
+    assert!(run.stdout.contains("damped modes"));
+}
