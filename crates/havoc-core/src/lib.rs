@@ -1,2 +1,43 @@
+//! no_std, allocation-free support for havoc's generated solvers.
+//!
+//! Generated code depends only on this crate: [`Complex64`], the scalar
+//! functions of [`math`] (libm, so they work without std), the pivoting
+//! fallback [`dense::solve`], and the [`FrequencyResponse`] trait that both
+//! back ends implement so analyses are written once. [`wh`] is the ISO 5349-1
+//! hand-arm frequency weighting, for in-tool exposure estimates.
 #![no_std]
-//! placeholder
+#![forbid(unsafe_code)]
+
+pub mod dense;
+pub mod math;
+pub mod wh;
+
+pub use num_complex::Complex64;
+
+/// A model's frequency response per unit input motion, at one parameter set.
+///
+/// Implemented by the interpreter and by every generated solver. Methods take
+/// `&mut self` so an implementation may keep scratch space.
+pub trait FrequencyResponse {
+    /// Number of DOFs.
+    fn n_dofs(&self) -> usize;
+    /// Number of named outputs.
+    fn n_outputs(&self) -> usize;
+    /// DOF responses at ω (rad/s) into `dofs` (length [`Self::n_dofs`]);
+    /// false if Z(ω) is singular.
+    fn solve_dofs(&mut self, omega: f64, dofs: &mut [Complex64]) -> bool;
+    /// Output ratios at ω into `outputs` (length [`Self::n_outputs`]); false if singular.
+    fn solve_outputs(&mut self, omega: f64, outputs: &mut [Complex64]) -> bool;
+}
+
+/// Smallest |pivot|² relative to its column's squared scale that the
+/// elimination plan accepts without pivoting (a pivot of 1e-10 relative).
+pub const PIVOT_TOLERANCE_SQ: f64 = 1e-20;
+
+/// Whether a pivot is safe: finite and not small against its column's scale
+/// (`scale_sq` is the sum of |entry|² of the column before elimination).
+#[inline]
+pub fn pivot_ok(pivot: Complex64, scale_sq: f64) -> bool {
+    let p = pivot.norm_sqr();
+    p.is_finite() && p > PIVOT_TOLERANCE_SQ * scale_sq
+}

@@ -37,6 +37,7 @@ pub mod loader;
 mod lower;
 pub mod model;
 pub mod parse;
+pub mod plan;
 pub mod settings;
 pub mod span;
 mod suggest;

@@ -103,6 +103,15 @@ impl Loader {
             .map(|(_, m)| m.name.text.as_str())
     }
 
+    /// The names of the models declared in one file, in order.
+    pub fn models_in(&self, file: usize) -> Vec<&str> {
+        self.models
+            .iter()
+            .filter(|(f, _)| *f == file)
+            .map(|(_, m)| m.name.text.as_str())
+            .collect()
+    }
+
     /// The names of every loaded model.
     pub fn model_names(&self) -> Vec<&str> {
         self.models

@@ -7,7 +7,8 @@
 #![forbid(unsafe_code)]
 
 pub mod modal;
-pub mod plan;
+/// The elimination plan (shared with the code generator).
+pub use havoc_model::plan;
 pub mod plot;
 pub mod report;
 pub mod solver;

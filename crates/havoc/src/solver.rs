@@ -73,13 +73,11 @@ pub struct Solver {
     k: Vec<f64>,
     work: Vec<Complex64>,
     rhs: Vec<Complex64>,
+    scale_sq: Vec<f64>,
     n_outputs: usize,
     /// Pivots that failed the safety check since construction (dense fallbacks).
     pub fallbacks: usize,
 }
-
-/// Smallest pivot, relative to its column's scale, taken without pivoting.
-const PIVOT_TOLERANCE: f64 = 1e-10;
 
 impl Solver {
     /// Evaluates the equations at `values` and plans the elimination.
@@ -106,6 +104,7 @@ impl Solver {
             k,
             work: vec![Complex64::new(0.0, 0.0); slots],
             rhs: vec![Complex64::new(0.0, 0.0); n],
+            scale_sq: vec![0.0; n],
             plan,
             n_outputs,
             fallbacks: 0,
@@ -143,16 +142,19 @@ impl Solver {
             let i = plan.order[k];
             self.rhs[k] = Complex64::new(self.system.kb[i], omega * self.system.cb[i]);
         }
+        // Each column's scale before elimination, for the pivot test the
+        // generated code uses too.
+        for k in 0..n {
+            self.scale_sq[k] = plan.columns[k]
+                .iter()
+                .map(|&(_, s)| self.work[s].norm_sqr())
+                .sum::<f64>()
+                + self.work[plan.diag[k]].norm_sqr();
+        }
         let mut stable = true;
         for k in 0..n {
             let d = self.work[plan.diag[k]];
-            let scale = plan.columns[k]
-                .iter()
-                .map(|&(_, s)| self.work[s].norm())
-                .fold(d.norm(), f64::max);
-            // NaN pivots fail this test too.
-            let safe = d.norm() > PIVOT_TOLERANCE * scale;
-            if !safe {
+            if !havoc_core::pivot_ok(d, self.scale_sq[k]) {
                 stable = false;
                 break;
             }
@@ -256,5 +258,29 @@ impl Solver {
             .map(|(i, x)| Complex64::new(s.kb[i], omega * s.cb[i]) * x)
             .sum();
         own - coupled
+    }
+}
+
+impl havoc_core::FrequencyResponse for Solver {
+    fn n_dofs(&self) -> usize {
+        self.n()
+    }
+
+    fn n_outputs(&self) -> usize {
+        self.n_outputs
+    }
+
+    fn solve_dofs(&mut self, omega: f64, dofs: &mut [Complex64]) -> bool {
+        Solver::solve_dofs(self, omega, dofs).is_ok()
+    }
+
+    fn solve_outputs(&mut self, omega: f64, outputs: &mut [Complex64]) -> bool {
+        match self.response(omega) {
+            Ok(r) => {
+                outputs.copy_from_slice(&r.outputs);
+                true
+            }
+            Err(_) => false,
+        }
     }
 }

@@ -1,0 +1,581 @@
+//! Emitting one model's module.
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+use havoc_model::expr::{Expr, Func};
+use havoc_model::plan::Plan;
+use havoc_model::{Equations, Model};
+
+/// What was generated, with the numbers the header reports.
+pub struct Generated {
+    /// The module.
+    pub tokens: TokenStream,
+    /// Number of DOFs.
+    pub n_dofs: usize,
+    /// Slots of the factor (structural nonzeros of the lower triangle, fill included).
+    pub slots: usize,
+    /// Fill-in slots.
+    pub fill: usize,
+    /// Real floating-point operations per frequency point.
+    pub flops: usize,
+    /// The elimination order (DOF names).
+    pub order: Vec<String>,
+}
+
+fn lit(v: f64) -> TokenStream {
+    if v < 0.0 {
+        let l = Literal::f64_unsuffixed(-v);
+        quote!((-#l))
+    } else {
+        let l = Literal::f64_unsuffixed(v);
+        quote!(#l)
+    }
+}
+
+fn param_ident(name: &str) -> Ident {
+    Ident::new(name, Span::call_site())
+}
+
+/// `(a op b op c)`.
+fn join(items: &[Expr], names: &[String], op: TokenStream) -> TokenStream {
+    let mut out = TokenStream::new();
+    for (k, e) in items.iter().enumerate() {
+        if k > 0 {
+            out.extend(op.clone());
+        }
+        out.extend(expr(e, names));
+    }
+    quote!((#out))
+}
+
+/// An expression as Rust, over `let` bindings named like the parameters.
+fn expr(e: &Expr, names: &[String]) -> TokenStream {
+    match e {
+        Expr::Const(c) => lit(*c),
+        Expr::Param(i) => {
+            let id = param_ident(&names[*i]);
+            quote!(#id)
+        }
+        Expr::Add(ts) => join(ts, names, quote!(+)),
+        Expr::Mul(fs) => join(fs, names, quote!(*)),
+        Expr::Div(a, b) => {
+            let (a, b) = (expr(a, names), expr(b, names));
+            quote!((#a / #b))
+        }
+        Expr::Call(f, a) => {
+            let a = expr(a, names);
+            let name = match f {
+                Func::Sin => "sin",
+                Func::Cos => "cos",
+                Func::Tan => "tan",
+                Func::Sqrt => "sqrt",
+                Func::Exp => "exp",
+                Func::Ln => "ln",
+                Func::Abs => "abs",
+            };
+            let f = format_ident!("{}", name);
+            quote!(::havoc_core::math::#f(#a))
+        }
+    }
+}
+
+/// Packs the nonzero entries of a list of expressions: (values, index of each entry or None).
+fn pack<'a>(entries: impl Iterator<Item = &'a Expr>) -> (Vec<&'a Expr>, Vec<Option<usize>>) {
+    let mut values = Vec::new();
+    let mut index = Vec::new();
+    for e in entries {
+        if e.is_zero() {
+            index.push(None);
+        } else {
+            index.push(Some(values.len()));
+            values.push(e);
+        }
+    }
+    (values, index)
+}
+
+/// Generates the module for one model.
+pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Generated {
+    let n = eqs.n();
+    let names = &eqs.params;
+    let plan = Plan::new(&eqs.pattern());
+    let module = format_ident!("{}", model.name);
+    let n_out = eqs.outputs.len();
+
+    // Parameters: settable ones are fields; fixed ones fold into constants.
+    let settable: Vec<&havoc_model::model::Param> =
+        model.params.iter().filter(|p| !p.fixed).collect();
+    let fields: Vec<Ident> = settable.iter().map(|p| param_ident(&p.name)).collect();
+    let field_docs: Vec<String> = settable
+        .iter()
+        .map(|p| {
+            format!(
+                "`{}`: {} (SI), default {}.",
+                p.name,
+                p.kind.name.replace('_', " "),
+                p.format(p.default)
+            )
+        })
+        .collect();
+    let defaults: Vec<TokenStream> = settable.iter().map(|p| lit(p.default)).collect();
+    let field_names: Vec<&str> = settable.iter().map(|p| p.name.as_str()).collect();
+    let n_params = settable.len();
+    let bindings: Vec<TokenStream> = model
+        .params
+        .iter()
+        .map(|p| {
+            let id = param_ident(&p.name);
+            if p.fixed {
+                let v = lit(p.default);
+                quote!(let #id: f64 = #v;)
+            } else {
+                quote!(let #id: f64 = __p.#id;)
+            }
+        })
+        .collect();
+
+    // Dense matrices for modal and time-domain work.
+    let mat = |m: &Vec<Vec<Expr>>| {
+        let rows = m.iter().map(|row| {
+            let cells = row.iter().map(|e| expr(e, names));
+            quote!([#(#cells),*])
+        });
+        quote!([#(#rows),*])
+    };
+    let (m_tok, c_tok, k_tok) = (mat(&eqs.m), mat(&eqs.c), mat(&eqs.k));
+    let kb_tok: Vec<TokenStream> = eqs.kb.iter().map(|e| expr(e, names)).collect();
+    let cb_tok: Vec<TokenStream> = eqs.cb.iter().map(|e| expr(e, names)).collect();
+    let kbb_tok = expr(&eqs.kbb, names);
+    let cbb_tok = expr(&eqs.cbb, names);
+
+    // ω-independent, packed values of the plan's slots.
+    let slot_entry = |mat: &Vec<Vec<Expr>>, s: usize| -> Expr {
+        let (r, c) = plan.slots[s];
+        mat[plan.order[r]][plan.order[c]].clone()
+    };
+    let slot_k: Vec<Expr> = (0..plan.slots.len())
+        .map(|s| slot_entry(&eqs.k, s))
+        .collect();
+    let slot_m: Vec<Expr> = (0..plan.slots.len())
+        .map(|s| slot_entry(&eqs.m, s))
+        .collect();
+    let slot_c: Vec<Expr> = (0..plan.slots.len())
+        .map(|s| slot_entry(&eqs.c, s))
+        .collect();
+    let (zk, zk_at) = pack(slot_k.iter());
+    let (zm, zm_at) = pack(slot_m.iter());
+    let (zc, zc_at) = pack(slot_c.iter());
+    let (bk, bk_at) = pack(eqs.kb.iter());
+    let (bc, bc_at) = pack(eqs.cb.iter());
+    let out_coefs: Vec<&Expr> = eqs.outputs.iter().flat_map(|(_, row)| row.iter()).collect();
+    let (oc, oc_at) = pack(out_coefs.into_iter());
+    let vals = |v: &[&Expr]| -> Vec<TokenStream> { v.iter().map(|e| expr(e, names)).collect() };
+    let (zk_v, zm_v, zc_v, bk_v, bc_v, oc_v) = (
+        vals(&zk),
+        vals(&zm),
+        vals(&zc),
+        vals(&bk),
+        vals(&bc),
+        vals(&oc),
+    );
+    let (nzk, nzm, nzc, nbk, nbc, noc) =
+        (zk.len(), zm.len(), zc.len(), bk.len(), bc.len(), oc.len());
+
+    // Assembly of each slot of Z(ω).
+    let a = |s: usize| format_ident!("a{}", s);
+    let mut assemble = Vec::new();
+    for s in 0..plan.slots.len() {
+        let re_k = zk_at[s].map(|i| quote!(self.zk[#i]));
+        let re_m = zm_at[s].map(|i| quote!(w2 * self.zm[#i]));
+        let re = match (re_k, re_m) {
+            (Some(k), Some(m)) => quote!(#k - #m),
+            (Some(k), None) => k,
+            (None, Some(m)) => quote!(-(#m)),
+            (None, None) => quote!(0.0),
+        };
+        let im = zc_at[s].map_or(quote!(0.0), |i| quote!(w * self.zc[#i]));
+        let id = a(s);
+        assemble.push(quote!(let mut #id = Complex64::new(#re, #im);));
+    }
+    // Column scales before elimination, for the pivot test.
+    let mut scales = Vec::new();
+    for k in 0..n {
+        let id = format_ident!("s{}", k);
+        let d = a(plan.diag[k]);
+        let rest = plan.columns[k].iter().map(|&(_, s)| {
+            let x = a(s);
+            quote!(+ #x.norm_sqr())
+        });
+        scales.push(quote!(let #id = #d.norm_sqr() #(#rest)*;));
+    }
+    // Factorisation.
+    let l = |s: usize| format_ident!("l{}", s);
+    let mut factor = Vec::new();
+    for k in 0..n {
+        let d = a(plan.diag[k]);
+        let sk = format_ident!("s{}", k);
+        let r = format_ident!("r{}", k);
+        factor.push(quote! {
+            if !::havoc_core::pivot_ok(#d, #sk) {
+                return self.solve_dense(w);
+            }
+            let #r = #d.inv();
+        });
+        for (ik, row_updates) in &plan.updates[k] {
+            let (lid, aik) = (l(*ik), a(*ik));
+            factor.push(quote!(let #lid = #aik * #r;));
+            for &(ij, jk) in row_updates {
+                let (aij, ajk) = (a(ij), a(jk));
+                factor.push(quote!(#aij -= #lid * #ajk;));
+            }
+        }
+    }
+    // Right-hand side, forward, diagonal and backward substitution over nonzeros.
+    let y = |k: usize| format_ident!("y{}", k);
+    let mut solve = Vec::new();
+    let mut nonzero = vec![false; n];
+    for k in 0..n {
+        let i = plan.order[k];
+        let re = bk_at[i].map_or(quote!(0.0), |j| quote!(self.bk[#j]));
+        let im = bc_at[i].map_or(quote!(0.0), |j| quote!(w * self.bc[#j]));
+        nonzero[k] = bk_at[i].is_some() || bc_at[i].is_some();
+        let id = y(k);
+        solve.push(quote!(let mut #id = Complex64::new(#re, #im);));
+    }
+    for k in 0..n {
+        if !nonzero[k] {
+            continue;
+        }
+        for &(i, s) in &plan.columns[k] {
+            let (yi, yk, ls) = (y(i), y(k), l(s));
+            solve.push(quote!(#yi -= #ls * #yk;));
+            nonzero[i] = true;
+        }
+    }
+    for (k, nz) in nonzero.iter().enumerate() {
+        if *nz {
+            let (yk, r) = (y(k), format_ident!("r{}", k));
+            solve.push(quote!(#yk *= #r;));
+        }
+    }
+    for k in (0..n).rev() {
+        for &(i, s) in &plan.columns[k] {
+            if nonzero[i] {
+                let (yi, yk, ls) = (y(i), y(k), l(s));
+                solve.push(quote!(#yk -= #ls * #yi;));
+                nonzero[k] = true;
+            }
+        }
+    }
+    let mut pos = vec![0; n];
+    for (k, &i) in plan.order.iter().enumerate() {
+        pos[i] = k;
+    }
+    let result: Vec<Ident> = (0..n).map(|i| y(pos[i])).collect();
+
+    // The dense fallback: Z(ω) in the original order from the same slots.
+    let mut dense = Vec::new();
+    for s in 0..plan.slots.len() {
+        let (r, c) = plan.slots[s];
+        let (i, j) = (plan.order[r], plan.order[c]);
+        let id = a(s);
+        dense.push(quote!(z[#i][#j] = #id;));
+        if i != j {
+            dense.push(quote!(z[#j][#i] = #id;));
+        }
+    }
+    let dense_rhs: Vec<TokenStream> = (0..n)
+        .map(|i| {
+            let re = bk_at[i].map_or(quote!(0.0), |j| quote!(self.bk[#j]));
+            let im = bc_at[i].map_or(quote!(0.0), |j| quote!(w * self.bc[#j]));
+            quote!(Complex64::new(#re, #im))
+        })
+        .collect();
+
+    // Outputs and the input force.
+    let out_idents: Vec<Ident> = eqs
+        .outputs
+        .iter()
+        .map(|(name, _)| param_ident(name))
+        .collect();
+    let out_names: Vec<&str> = eqs.outputs.iter().map(|(name, _)| name.as_str()).collect();
+    let out_exprs: Vec<TokenStream> = (0..n_out)
+        .map(|o| {
+            let terms: Vec<TokenStream> = (0..n)
+                .filter_map(|i| oc_at[o * n + i].map(|j| quote!(x[#i] * self.oc[#j])))
+                .collect();
+            if terms.is_empty() {
+                quote!(Complex64::new(0.0, 0.0))
+            } else {
+                quote!(#(#terms)+*)
+            }
+        })
+        .collect();
+    let force_terms: Vec<TokenStream> = (0..n)
+        .filter(|&i| bk_at[i].is_some() || bc_at[i].is_some())
+        .map(|i| {
+            let re = bk_at[i].map_or(quote!(0.0), |j| quote!(self.bk[#j]));
+            let im = bc_at[i].map_or(quote!(0.0), |j| quote!(w * self.bc[#j]));
+            quote!(- Complex64::new(#re, #im) * x[#i])
+        })
+        .collect();
+    let dof_names = &eqs.dofs;
+    let flops = plan.flops();
+    let order_names: Vec<String> = plan.order.iter().map(|&i| eqs.dofs[i].clone()).collect();
+    let module_doc = format!(
+        "Compiled model `{}`: {} DOFs ({}), {} outputs. Elimination order {}; {} slots ({} fill-in), about {} flops per frequency point.",
+        model.name,
+        n,
+        dof_names.join(", "),
+        n_out,
+        order_names.join(" → "),
+        plan.slots.len(),
+        plan.fill,
+        flops
+    );
+    let model_doc = if model.doc.is_empty() {
+        String::new()
+    } else {
+        model.doc.clone()
+    };
+
+    let tokens = quote! {
+        #[doc = #model_doc]
+        #[doc = ""]
+        #[doc = #module_doc]
+        #[allow(non_snake_case, non_upper_case_globals, unused_mut, unused_variables, clippy::all)]
+        pub mod #module {
+            use ::havoc_core::Complex64;
+
+            #(#tracked)*
+
+            /// Number of DOFs.
+            pub const N_DOFS: usize = #n;
+            /// Number of named outputs.
+            pub const N_OUTPUTS: usize = #n_out;
+            /// Number of settable parameters.
+            pub const N_PARAMS: usize = #n_params;
+            /// DOF names, in the order of every array here.
+            pub const DOF_NAMES: [&str; #n] = [#(#dof_names),*];
+            /// Output names, in the order of [`Outputs::to_array`].
+            pub const OUTPUT_NAMES: [&str; #n_out] = [#(#out_names),*];
+            /// Settable parameter names, in the order of [`Params::to_array`].
+            pub const PARAM_NAMES: [&str; #n_params] = [#(#field_names),*];
+            /// Real floating-point operations per frequency point of [`Prepared::response`].
+            pub const FLOPS_PER_POINT: usize = #flops;
+
+            /// The model's settable parameters, in SI units.
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct Params {
+                #(#[doc = #field_docs] pub #fields: f64,)*
+            }
+
+            impl Default for Params {
+                fn default() -> Params {
+                    Params { #(#fields: #defaults,)* }
+                }
+            }
+
+            impl Params {
+                /// The values in the order of [`PARAM_NAMES`].
+                pub fn to_array(&self) -> [f64; #n_params] {
+                    [#(self.#fields),*]
+                }
+
+                /// Sets a parameter by name (SI); false if there is none of that name.
+                pub fn set(&mut self, name: &str, value: f64) -> bool {
+                    match name {
+                        #(#field_names => { self.#fields = value; true })*
+                        _ => false,
+                    }
+                }
+            }
+
+            /// The evaluated equations M q'' + C q' + K q = kb x0 + cb x0' (SI).
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct Matrices {
+                /// Mass matrix.
+                pub m: [[f64; #n]; #n],
+                /// Damping matrix.
+                pub c: [[f64; #n]; #n],
+                /// Stiffness matrix.
+                pub k: [[f64; #n]; #n],
+                /// Stiffness coupling to the input.
+                pub kb: [f64; #n],
+                /// Damping coupling to the input.
+                pub cb: [f64; #n],
+                /// The input's own stiffness.
+                pub kbb: f64,
+                /// The input's own damping.
+                pub cbb: f64,
+            }
+
+            /// The matrices at a parameter set.
+            pub fn matrices(__p: &Params) -> Matrices {
+                #(#bindings)*
+                Matrices {
+                    m: #m_tok,
+                    c: #c_tok,
+                    k: #k_tok,
+                    kb: [#(#kb_tok),*],
+                    cb: [#(#cb_tok),*],
+                    kbb: #kbb_tok,
+                    cbb: #cbb_tok,
+                }
+            }
+
+            /// Every output's ratio at one frequency, and the input's force per unit input motion.
+            #[derive(Clone, Copy, Debug, Default, PartialEq)]
+            pub struct Outputs {
+                #(#[doc = #out_names] pub #out_idents: Complex64,)*
+                /// The force the input exerts, per unit input displacement (N/m).
+                pub input_force: Complex64,
+            }
+
+            impl Outputs {
+                /// The output ratios in the order of [`OUTPUT_NAMES`].
+                pub fn to_array(&self) -> [Complex64; #n_out] {
+                    [#(self.#out_idents),*]
+                }
+
+                /// Driving-point impedance F/V at the input (N·s/m).
+                pub fn impedance(&self, omega: f64) -> Complex64 {
+                    self.input_force / Complex64::new(0.0, omega)
+                }
+
+                /// Apparent mass F/A at the input (kg).
+                pub fn apparent_mass(&self, omega: f64) -> Complex64 {
+                    self.input_force / Complex64::new(-omega * omega, 0.0)
+                }
+            }
+
+            /// The ω-independent values of one parameter set, computed once.
+            #[derive(Clone, Copy, Debug, PartialEq)]
+            pub struct Prepared {
+                zk: [f64; #nzk],
+                zm: [f64; #nzm],
+                zc: [f64; #nzc],
+                bk: [f64; #nbk],
+                bc: [f64; #nbc],
+                oc: [f64; #noc],
+                kbb: f64,
+                cbb: f64,
+            }
+
+            impl Prepared {
+                /// Evaluates everything that does not depend on ω.
+                pub fn new(__p: &Params) -> Prepared {
+                    #(#bindings)*
+                    Prepared {
+                        zk: [#(#zk_v),*],
+                        zm: [#(#zm_v),*],
+                        zc: [#(#zc_v),*],
+                        bk: [#(#bk_v),*],
+                        bc: [#(#bc_v),*],
+                        oc: [#(#oc_v),*],
+                        kbb: #kbb_tok,
+                        cbb: #cbb_tok,
+                    }
+                }
+
+                /// DOF responses per unit input motion at ω (rad/s), or None if Z(ω) is singular.
+                #[inline]
+                pub fn try_response(&self, w: f64) -> Option<[Complex64; #n]> {
+                    let w2 = w * w;
+                    #(#assemble)*
+                    #(#scales)*
+                    #(#factor)*
+                    #(#solve)*
+                    Some([#(#result),*])
+                }
+
+                /// The dense, pivoting solve used where a pivot of the plan is not safe.
+                pub fn solve_dense(&self, w: f64) -> Option<[Complex64; #n]> {
+                    let w2 = w * w;
+                    #(#assemble)*
+                    let mut z = [[Complex64::new(0.0, 0.0); #n]; #n];
+                    #(#dense)*
+                    let mut b = [#(#dense_rhs),*];
+                    if ::havoc_core::dense::solve(&mut z, &mut b) { Some(b) } else { None }
+                }
+
+                /// DOF responses at ω; NaN everywhere if Z(ω) is singular.
+                #[inline]
+                pub fn response(&self, w: f64) -> [Complex64; #n] {
+                    self.try_response(w).unwrap_or([Complex64::new(f64::NAN, f64::NAN); #n])
+                }
+
+                /// Output ratios and the input force at ω.
+                #[inline]
+                pub fn outputs(&self, w: f64) -> Outputs {
+                    let x = self.response(w);
+                    Outputs {
+                        #(#out_idents: #out_exprs,)*
+                        input_force: Complex64::new(self.kbb, w * self.cbb) #(#force_terms)*,
+                    }
+                }
+            }
+
+            impl ::havoc_core::FrequencyResponse for Prepared {
+                fn n_dofs(&self) -> usize {
+                    #n
+                }
+
+                fn n_outputs(&self) -> usize {
+                    #n_out
+                }
+
+                fn solve_dofs(&mut self, omega: f64, dofs: &mut [Complex64]) -> bool {
+                    match self.try_response(omega) {
+                        Some(x) => {
+                            dofs.copy_from_slice(&x);
+                            true
+                        }
+                        None => false,
+                    }
+                }
+
+                fn solve_outputs(&mut self, omega: f64, outputs: &mut [Complex64]) -> bool {
+                    if self.try_response(omega).is_none() {
+                        return false;
+                    }
+                    outputs.copy_from_slice(&self.outputs(omega).to_array());
+                    true
+                }
+            }
+
+            /// DOF responses per unit input motion at ω (rad/s); NaN if singular.
+            pub fn response(p: &Params, omega: f64) -> [Complex64; #n] {
+                Prepared::new(p).response(omega)
+            }
+
+            /// Output ratios and the input force at ω.
+            pub fn outputs(p: &Params, omega: f64) -> Outputs {
+                Prepared::new(p).outputs(omega)
+            }
+
+            /// Driving-point impedance at the input at ω (N·s/m).
+            pub fn impedance(p: &Params, omega: f64) -> Complex64 {
+                outputs(p, omega).impedance(omega)
+            }
+
+            /// Outputs at every ω of `omegas` into `out` (as many as both hold);
+            /// prepares once, never allocates.
+            pub fn sweep(p: &Params, omegas: &[f64], out: &mut [Outputs]) {
+                let prepared = Prepared::new(p);
+                for (w, o) in omegas.iter().zip(out.iter_mut()) {
+                    *o = prepared.outputs(*w);
+                }
+            }
+        }
+    };
+    Generated {
+        tokens,
+        n_dofs: n,
+        slots: plan.slots.len(),
+        fill: plan.fill,
+        flops,
+        order: order_names,
+    }
+}

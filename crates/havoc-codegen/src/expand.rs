@@ -1,0 +1,183 @@
+//! From macro input or a model file to generated modules.
+
+use std::path::{Path, PathBuf};
+
+use proc_macro2::TokenStream;
+use quote::quote;
+
+use havoc_model::{Diagnostic, Loader};
+
+use crate::emit::{generate, Generated};
+
+/// `include_str!` of every file read, so that editing a model rebuilds its users.
+fn tracked(loader: &Loader, manifest_dir: &Path) -> Vec<TokenStream> {
+    let base = manifest_dir
+        .canonicalize()
+        .unwrap_or_else(|_| manifest_dir.to_path_buf());
+    loader
+        .files_read
+        .iter()
+        .map(|f| match f.strip_prefix(&base) {
+            Ok(rel) => {
+                let rel = format!("/{}", rel.to_string_lossy().replace('\\', "/"));
+                quote!(
+                    const _: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), #rel));
+                )
+            }
+            Err(_) => {
+                let abs = f.to_string_lossy().to_string();
+                quote!(
+                    const _: &str = include_str!(#abs);
+                )
+            }
+        })
+        .collect()
+}
+
+/// Builds and generates every model declared in `file` (not those it imports).
+fn generate_all(
+    loader: &Loader,
+    file: usize,
+    manifest_dir: &Path,
+) -> Result<(TokenStream, Vec<Generated>), Vec<Diagnostic>> {
+    let names: Vec<String> = loader
+        .models_in(file)
+        .into_iter()
+        .map(str::to_string)
+        .collect();
+    if names.is_empty() {
+        let mut errs: Vec<Diagnostic> = loader.diagnostics.clone();
+        errs.push(Diagnostic::unlocated("no model to compile"));
+        return Err(errs);
+    }
+    let mut built = Vec::new();
+    let mut errors = Vec::new();
+    for name in &names {
+        match loader.build(name) {
+            Ok(m) => built.push(m),
+            Err(e) => {
+                for d in e {
+                    // The same syntax error comes back from every model of a file: once is enough.
+                    if !errors.iter().any(|x: &Diagnostic| {
+                        x.message == d.message
+                            && x.span.map(|s| s.start()) == d.span.map(|s| s.start())
+                    }) {
+                        errors.push(d);
+                    }
+                }
+            }
+        }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let tracked = tracked(loader, manifest_dir);
+    let mut out = TokenStream::new();
+    let mut info = Vec::new();
+    for m in &built {
+        let eqs = havoc_model::derive(m);
+        let g = generate(m, &eqs, &tracked);
+        out.extend(g.tokens.clone());
+        info.push(g);
+    }
+    Ok((out, info))
+}
+
+/// Generates the modules of a model file (for `cargo xtask codegen`); paths
+/// in `include_str!` are relative to `manifest_dir`. Errors come rendered.
+pub fn expand_file(
+    path: &Path,
+    manifest_dir: &Path,
+) -> Result<(TokenStream, Vec<Generated>), String> {
+    let mut loader = Loader::new();
+    let Some(file) = loader.load_file(path) else {
+        return Err(loader.sources.render_all(&loader.diagnostics));
+    };
+    generate_all(&loader, file, manifest_dir).map_err(|e| loader.sources.render_all(&e))
+}
+
+/// The whole `model!` macro: a string literal names a model file (relative to
+/// the using crate's `CARGO_MANIFEST_DIR`); anything else is an inline model.
+pub fn expand(input: TokenStream) -> TokenStream {
+    let manifest_dir =
+        PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| ".".into()));
+    if let Ok(lit) = syn::parse2::<syn::LitStr>(input.clone()) {
+        let path = manifest_dir.join(lit.value());
+        // Read the file with proc-macro2's own lexer, so its spans keep file
+        // line:col for the diagnostics; switch back before emitting code.
+        proc_macro2::fallback::force();
+        let mut loader = Loader::new();
+        let result = match loader.load_file(&path) {
+            Some(file) => generate_all(&loader, file, &manifest_dir)
+                .map(|(_, info)| info.len())
+                .map_err(|e| loader.sources.render_all(&e)),
+            None => Err(loader.sources.render_all(&loader.diagnostics)),
+        };
+        proc_macro2::fallback::unforce();
+        return match result {
+            Ok(_) => {
+                // Generate again with compiler spans (the forced pass only checked).
+                let mut loader = Loader::new();
+                match loader.load_file(&path) {
+                    Some(file) => match generate_all(&loader, file, &manifest_dir) {
+                        Ok((tokens, _)) => tokens,
+                        Err(e) => {
+                            syn::Error::new(lit.span(), render_unlocated(&e)).to_compile_error()
+                        }
+                    },
+                    None => syn::Error::new(lit.span(), format!("cannot read {}", path.display()))
+                        .to_compile_error(),
+                }
+            }
+            Err(text) => syn::Error::new(lit.span(), format!("model file has errors:\n{text}"))
+                .to_compile_error(),
+        };
+    }
+    let mut loader = Loader::new();
+    let file = loader.load_tokens("model!", input, Some(&manifest_dir));
+    match generate_all(&loader, file, &manifest_dir) {
+        Ok((tokens, _)) => tokens,
+        Err(errors) => {
+            let mut all: Option<syn::Error> = None;
+            for d in &errors {
+                let mut msg = d.message.clone();
+                if let Some(h) = &d.help {
+                    msg.push_str(&format!("\nhelp: {h}"));
+                }
+                let span = d
+                    .span
+                    .map_or_else(proc_macro2::Span::call_site, |s| s.joined());
+                let e = syn::Error::new(span, msg);
+                match &mut all {
+                    Some(a) => a.combine(e),
+                    None => all = Some(e),
+                }
+            }
+            all.map_or_else(TokenStream::new, |e| e.to_compile_error())
+        }
+    }
+}
+
+fn render_unlocated(errors: &[Diagnostic]) -> String {
+    errors
+        .iter()
+        .map(|d| d.message.clone())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Formats generated tokens as a readable Rust file with a header.
+pub fn format_file(tokens: &TokenStream, header: &str) -> Result<String, String> {
+    let file: syn::File =
+        syn::parse2(tokens.clone()).map_err(|e| format!("generated code does not parse: {e}"))?;
+    let body = prettyplease::unparse(&file);
+    let mut out = String::new();
+    for line in header.lines() {
+        out.push_str("// ");
+        out.push_str(line);
+        out.push('\n');
+    }
+    out.push('\n');
+    out.push_str(&body);
+    Ok(out)
+}

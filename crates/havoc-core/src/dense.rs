@@ -1,0 +1,80 @@
+//! A fixed-size complex LU with partial pivoting: the fallback of generated
+//! solvers where a pivot of their static elimination plan is not safe.
+
+use num_complex::Complex64;
+
+/// Solves `z x = b` in place (`b` becomes x) by Gaussian elimination with
+/// partial pivoting. Returns false if `z` is singular to working precision.
+pub fn solve<const N: usize>(z: &mut [[Complex64; N]; N], b: &mut [Complex64; N]) -> bool {
+    let scale = z
+        .iter()
+        .flat_map(|r| r.iter())
+        .map(|v| v.norm_sqr())
+        .fold(0.0f64, f64::max);
+    for k in 0..N {
+        let mut p = k;
+        for i in k + 1..N {
+            if z[i][k].norm_sqr() > z[p][k].norm_sqr() {
+                p = i;
+            }
+        }
+        let pivot = z[p][k].norm_sqr();
+        if !(pivot.is_finite() && pivot > 1e-30 * scale) {
+            return false;
+        }
+        z.swap(k, p);
+        b.swap(k, p);
+        let inv = z[k][k].inv();
+        for i in k + 1..N {
+            let l = z[i][k] * inv;
+            if l.norm_sqr() == 0.0 {
+                continue;
+            }
+            for j in k..N {
+                let t = z[k][j];
+                z[i][j] -= l * t;
+            }
+            let t = b[k];
+            b[i] -= l * t;
+        }
+    }
+    for k in (0..N).rev() {
+        let mut acc = b[k];
+        for j in k + 1..N {
+            acc -= z[k][j] * b[j];
+        }
+        b[k] = acc / z[k][k];
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(re: f64, im: f64) -> Complex64 {
+        Complex64::new(re, im)
+    }
+
+    #[test]
+    fn solves_a_system_that_needs_pivoting() {
+        // A zero leading entry defeats elimination without pivoting.
+        let mut z = [[c(0.0, 0.0), c(2.0, 1.0)], [c(1.0, -1.0), c(3.0, 0.0)]];
+        let x = [c(1.0, 2.0), c(-0.5, 0.25)];
+        let mut b = [
+            z[0][0] * x[0] + z[0][1] * x[1],
+            z[1][0] * x[0] + z[1][1] * x[1],
+        ];
+        assert!(solve(&mut z, &mut b));
+        for i in 0..2 {
+            assert!((b[i] - x[i]).norm() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn reports_singular_systems() {
+        let mut z = [[c(1.0, 0.0), c(2.0, 0.0)], [c(2.0, 0.0), c(4.0, 0.0)]];
+        let mut b = [c(1.0, 0.0), c(1.0, 0.0)];
+        assert!(!solve(&mut z, &mut b));
+    }
+}

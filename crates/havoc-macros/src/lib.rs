@@ -1,0 +1,20 @@
+//! `model!`: compiles a havoc model into a module of specialised,
+//! allocation-free, `no_std` solver code. A thin shell: parsing, checking and
+//! generating live in `havoc-model` and `havoc-codegen`.
+//!
+//! ```ignore
+//! havoc_macros::model!("models/hand8.havoc");          // relative to CARGO_MANIFEST_DIR
+//! havoc_macros::model! {
+//!     model sdof { input base: x; mass m1 = 1 kg; link s: base -- m1 { k = 1e4 N/m, c = 10 N*s/m } output T = m1 / base; }
+//! }
+//! ```
+//! The generated code needs `havoc-core` as a dependency of the using crate.
+
+use proc_macro::TokenStream;
+
+/// Compiles a model file (a string literal path relative to the crate's
+/// manifest directory) or an inline model into one module per model.
+#[proc_macro]
+pub fn model(input: TokenStream) -> TokenStream {
+    havoc_codegen::expand(input.into()).into()
+}

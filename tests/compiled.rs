@@ -1,0 +1,223 @@
+//! The compiled back end (`model!`) against the interpreter, on every model in
+//! models/, at seeded random parameter sets; and the solver's stability from
+//! 0.01 Hz to 20 kHz.
+
+use havoc::Solver;
+use havoc_core::{Complex64, FrequencyResponse};
+use havoc_tests::{load, model_path};
+
+mod compiled {
+    havoc_macros::model!("../models/hand8.havoc");
+    havoc_macros::model!("../models/hand8_isolator.havoc");
+    havoc_macros::model!("../models/hand8_isolator_dva.havoc");
+    havoc_macros::model!("../models/sdof.havoc");
+    havoc_macros::model!("../models/chain2.havoc");
+    havoc_macros::model!("../models/sdof_absorber.havoc");
+}
+
+/// splitmix64: a seeded, dependency-free generator for parameter sets.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A random parameter set: inside a declared range, else within ×0.5..×2 of the default.
+fn random_values(model: &havoc_model::Model, rng: &mut Rng) -> Vec<f64> {
+    model
+        .params
+        .iter()
+        .map(|p| match p.range {
+            Some((lo, hi)) => lo + (hi - lo) * rng.next(),
+            None if p.default == 0.0 => 0.0,
+            None => p.default * 2f64.powf(2.0 * rng.next() - 1.0),
+        })
+        .collect()
+}
+
+trait Compiled {
+    type Params: Default;
+    type Prepared: FrequencyResponse;
+    fn set(p: &mut Self::Params, name: &str, v: f64) -> bool;
+    fn prepare(p: &Self::Params) -> Self::Prepared;
+}
+
+macro_rules! compiled_model {
+    ($tag:ident, $module:ident) => {
+        struct $tag;
+        impl Compiled for $tag {
+            type Params = compiled::$module::Params;
+            type Prepared = compiled::$module::Prepared;
+            fn set(p: &mut Self::Params, name: &str, v: f64) -> bool {
+                p.set(name, v)
+            }
+            fn prepare(p: &Self::Params) -> Self::Prepared {
+                compiled::$module::Prepared::new(p)
+            }
+        }
+    };
+}
+
+compiled_model!(Hand8, hand8);
+compiled_model!(Hand8Isolator, hand8_isolator);
+compiled_model!(Hand8IsolatorDva, hand8_isolator_dva);
+compiled_model!(Sdof, sdof);
+compiled_model!(Chain2, chain2);
+compiled_model!(SdofAbsorber, sdof_absorber);
+
+fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| a * (b / a).powf(i as f64 / (n - 1) as f64))
+        .collect()
+}
+
+fn differential<C: Compiled>(name: &str, seed: u64) {
+    let model = load(&model_path(name));
+    let eqs = havoc_model::derive(&model);
+    let mut rng = Rng(seed);
+    let freqs = log_grid(0.5, 2000.0, 200);
+    let mut worst: f64 = 0.0;
+    for set in 0..20 {
+        let values = if set == 0 {
+            model.defaults()
+        } else {
+            random_values(&model, &mut rng)
+        };
+        let mut params = C::Params::default();
+        for (p, v) in model.params.iter().zip(&values) {
+            assert!(
+                C::set(&mut params, &p.name, *v),
+                "{name}: no field {}",
+                p.name
+            );
+        }
+        let mut compiled = C::prepare(&params);
+        let mut interpreted = Solver::new(&eqs, &values);
+        let n_out = interpreted.n_outputs();
+        assert_eq!(compiled.n_outputs(), n_out);
+        let (mut a, mut b) = (
+            vec![Complex64::new(0.0, 0.0); n_out],
+            vec![Complex64::new(0.0, 0.0); n_out],
+        );
+        let (mut xa, mut xb) = (
+            vec![Complex64::new(0.0, 0.0); eqs.n()],
+            vec![Complex64::new(0.0, 0.0); eqs.n()],
+        );
+        for &f in &freqs {
+            let w = 2.0 * std::f64::consts::PI * f;
+            assert!(compiled.solve_outputs(w, &mut a) && interpreted.solve_outputs(w, &mut b));
+            assert!(
+                compiled.solve_dofs(w, &mut xa)
+                    && FrequencyResponse::solve_dofs(&mut interpreted, w, &mut xb)
+            );
+            for (x, y) in a.iter().zip(&b).chain(xa.iter().zip(&xb)) {
+                let rel = (x - y).norm() / y.norm().max(1e-300);
+                worst = worst.max(rel);
+                assert!(
+                    rel < 1e-10,
+                    "{name} set {set} f={f}: compiled {x} vs interpreted {y}"
+                );
+            }
+        }
+    }
+    eprintln!("{name}: worst relative difference {worst:e}");
+}
+
+#[test]
+fn compiled_and_interpreted_agree_on_every_bundled_model() {
+    differential::<Hand8>("hand8", 1);
+    differential::<Hand8Isolator>("hand8_isolator", 2);
+    differential::<Hand8IsolatorDva>("hand8_isolator_dva", 3);
+    differential::<Sdof>("sdof", 4);
+    differential::<Chain2>("chain2", 5);
+    differential::<SdofAbsorber>("sdof_absorber", 6);
+}
+
+#[test]
+fn compiled_matrices_equal_the_derivation() {
+    let model = load(&model_path("hand8_isolator_dva"));
+    let eqs = havoc_model::derive(&model);
+    let mut p = compiled::hand8_isolator_dva::Params::default();
+    p.beta = 135f64.to_radians();
+    let mut values = model.defaults();
+    values[model.param_index("beta").unwrap()] = p.beta;
+    let m = compiled::hand8_isolator_dva::matrices(&p);
+    let num = eqs.evaluate(&values);
+    let n = num.n;
+    for i in 0..n {
+        for j in 0..n {
+            for (x, y) in [
+                (m.m[i][j], num.m[i * n + j]),
+                (m.c[i][j], num.c[i * n + j]),
+                (m.k[i][j], num.k[i * n + j]),
+            ] {
+                assert!(
+                    (x - y).abs() <= 1e-13 * y.abs().max(1.0),
+                    "({i},{j}): {x} vs {y}"
+                );
+            }
+        }
+        assert_eq!(m.kb[i], num.kb[i]);
+        assert_eq!(m.cb[i], num.cb[i]);
+    }
+    assert_eq!(
+        compiled::hand8_isolator_dva::DOF_NAMES,
+        ["xq", "xr", "xf", "xw", "xa", "ux", "uy", "th", "n1", "n2", "xi"]
+    );
+    assert_eq!(compiled::hand8_isolator_dva::N_DOFS, 11);
+}
+
+#[test]
+fn the_generated_plan_is_stable_over_0_01_hz_to_20_khz_at_random_parameters() {
+    // Against a dense pivoting solve of the same matrices, at 400 log-spaced frequencies.
+    let model = load(&model_path("hand8_isolator_dva"));
+    let eqs = havoc_model::derive(&model);
+    let mut rng = Rng(42);
+    for _ in 0..20 {
+        let values = random_values(&model, &mut rng);
+        let mut params = compiled::hand8_isolator_dva::Params::default();
+        for (p, v) in model.params.iter().zip(&values) {
+            params.set(&p.name, *v);
+        }
+        let prepared = compiled::hand8_isolator_dva::Prepared::new(&params);
+        for f in log_grid(0.01, 20_000.0, 400) {
+            let w = 2.0 * std::f64::consts::PI * f;
+            let x = prepared.try_response(w).unwrap();
+            let y = prepared.solve_dense(w).unwrap();
+            let scale = y.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            for (a, b) in x.iter().zip(&y) {
+                assert!(
+                    (a - b).norm() <= 1e-9 * b.norm() + 1e-12 * scale,
+                    "f={f}: {a} vs {b}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn inline_models_compile_too() {
+    havoc_macros::model! {
+        /// An inline SDOF.
+        model inline_sdof {
+            param k: stiffness = 2.5e4 N/m;
+            param c: damping = 30 N*s/m fixed;
+            input base: x;
+            mass m1 = 0.8 kg;
+            link support: base -- m1 { k = k, c = c }
+            output T = m1 / base;
+        }
+    }
+    let p = inline_sdof::Params::default();
+    assert_eq!(inline_sdof::PARAM_NAMES, ["k"]); // the fixed `c` is a constant
+    let w = 2.0 * std::f64::consts::PI * 12.0;
+    let t = inline_sdof::outputs(&p, w).T;
+    let want = Complex64::new(2.5e4, w * 30.0) / Complex64::new(2.5e4 - 0.8 * w * w, w * 30.0);
+    assert!((t - want).norm() < 1e-13 * want.norm());
+}
