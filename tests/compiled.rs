@@ -143,8 +143,10 @@ fn compiled_and_interpreted_agree_on_every_bundled_model() {
 fn compiled_matrices_equal_the_derivation() {
     let model = load(&model_path("hand8_isolator_dva"));
     let eqs = havoc_model::derive(&model);
-    let mut p = compiled::hand8_isolator_dva::Params::default();
-    p.beta = 135f64.to_radians();
+    let p = compiled::hand8_isolator_dva::Params {
+        beta: 135f64.to_radians(),
+        ..Default::default()
+    };
     let mut values = model.defaults();
     values[model.param_index("beta").unwrap()] = p.beta;
     let m = compiled::hand8_isolator_dva::matrices(&p);
@@ -177,7 +179,6 @@ fn compiled_matrices_equal_the_derivation() {
 fn the_generated_plan_is_stable_over_0_01_hz_to_20_khz_at_random_parameters() {
     // Against a dense pivoting solve of the same matrices, at 400 log-spaced frequencies.
     let model = load(&model_path("hand8_isolator_dva"));
-    let eqs = havoc_model::derive(&model);
     let mut rng = Rng(42);
     for _ in 0..20 {
         let values = random_values(&model, &mut rng);

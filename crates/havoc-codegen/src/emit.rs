@@ -234,12 +234,14 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
     // Right-hand side, forward, diagonal and backward substitution over nonzeros.
     let y = |k: usize| format_ident!("y{}", k);
     let mut solve = Vec::new();
-    let mut nonzero = vec![false; n];
-    for k in 0..n {
-        let i = plan.order[k];
+    let mut nonzero: Vec<bool> = plan
+        .order
+        .iter()
+        .map(|&i| bk_at[i].is_some() || bc_at[i].is_some())
+        .collect();
+    for (k, &i) in plan.order.iter().enumerate() {
         let re = bk_at[i].map_or(quote!(0.0), |j| quote!(self.bk[#j]));
         let im = bc_at[i].map_or(quote!(0.0), |j| quote!(w * self.bc[#j]));
-        nonzero[k] = bk_at[i].is_some() || bc_at[i].is_some();
         let id = y(k);
         solve.push(quote!(let mut #id = Complex64::new(#re, #im);));
     }

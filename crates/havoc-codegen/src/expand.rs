@@ -9,7 +9,27 @@ use havoc_model::{Diagnostic, Loader};
 
 use crate::emit::{generate, Generated};
 
-/// `include_str!` of every file read, so that editing a model rebuilds its users.
+/// `path` relative to `base` (both absolute), with `..` where needed.
+fn relative(path: &Path, base: &Path) -> Option<PathBuf> {
+    use std::path::Component;
+    let p: Vec<Component> = path.components().collect();
+    let b: Vec<Component> = base.components().collect();
+    if p.first() != b.first() {
+        return None;
+    }
+    let common = p.iter().zip(&b).take_while(|(x, y)| x == y).count();
+    let mut out = PathBuf::new();
+    for _ in common..b.len() {
+        out.push("..");
+    }
+    for c in &p[common..] {
+        out.push(c.as_os_str());
+    }
+    Some(out)
+}
+
+/// `include_str!` of every file read, so that editing a model rebuilds its
+/// users; paths relative to the using crate's manifest, so the code is portable.
 fn tracked(loader: &Loader, manifest_dir: &Path) -> Vec<TokenStream> {
     let base = manifest_dir
         .canonicalize()
@@ -17,14 +37,14 @@ fn tracked(loader: &Loader, manifest_dir: &Path) -> Vec<TokenStream> {
     loader
         .files_read
         .iter()
-        .map(|f| match f.strip_prefix(&base) {
-            Ok(rel) => {
+        .map(|f| match relative(f, &base) {
+            Some(rel) => {
                 let rel = format!("/{}", rel.to_string_lossy().replace('\\', "/"));
                 quote!(
                     const _: &str = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), #rel));
                 )
             }
-            Err(_) => {
+            None => {
                 let abs = f.to_string_lossy().to_string();
                 quote!(
                     const _: &str = include_str!(#abs);

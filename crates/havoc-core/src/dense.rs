@@ -30,9 +30,9 @@ pub fn solve<const N: usize>(z: &mut [[Complex64; N]; N], b: &mut [Complex64; N]
             if l.norm_sqr() == 0.0 {
                 continue;
             }
-            for j in k..N {
-                let t = z[k][j];
-                z[i][j] -= l * t;
+            let (upper, lower) = z.split_at_mut(i);
+            for (x, pk) in lower[0][k..].iter_mut().zip(&upper[k][k..]) {
+                *x -= l * pk;
             }
             let t = b[k];
             b[i] -= l * t;

@@ -1,0 +1,12 @@
+// A model! error: without nothing.
+havoc_macros::model! {
+    model bad {
+        param k: stiffness = 1.0e4 N/m;
+        input base: x;
+        mass m1 = 1 kg;
+        link s: base -- m1 { k = k }
+        without t;
+    }
+}
+
+fn main() {}
