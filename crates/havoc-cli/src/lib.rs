@@ -35,6 +35,9 @@ enum Command {
     Modes(commands::modes::Args),
     /// The reference study: RMS tables, reductions, figures, validation, report.
     Reproduce(commands::reproduce::Args),
+    /// Tune a dynamic vibration absorber: Den Hartog's start, then a gradient search.
+    #[command(name = "tune-dva")]
+    TuneDva(commands::tune::Args),
     /// Time response from rest to a sine or a sampled handle motion.
     Simulate(commands::simulate::Args),
 }
@@ -61,6 +64,7 @@ pub fn run(args: &[String], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         Command::Matrices(a) => commands::matrices::run(&a, out, err),
         Command::Modes(a) => commands::modes::run(&a, out, err),
         Command::Reproduce(a) => commands::reproduce::run(&a, out, err),
+        Command::TuneDva(a) => commands::tune::run(&a, out, err),
         Command::Simulate(a) => commands::simulate::run(&a, out, err),
     };
     match result {

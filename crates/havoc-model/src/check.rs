@@ -374,6 +374,10 @@ impl Checker {
                 file,
                 span: p.name.span.to(p.default.span),
             },
+            default_loc: Loc {
+                file,
+                span: p.default.span,
+            },
         });
     }
 

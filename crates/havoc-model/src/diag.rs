@@ -130,6 +130,14 @@ impl Sources {
         self.files.get(file).map(|(p, t)| (p.as_str(), t.as_str()))
     }
 
+    /// The byte range a span covers in a loaded file's text.
+    pub fn byte_range(&self, file: usize, span: SrcSpan) -> Option<std::ops::Range<usize>> {
+        let (_, text) = self.get(file)?;
+        let chars = char_range(text, span);
+        let byte_of = |c: usize| text.char_indices().nth(c).map_or(text.len(), |(b, _)| b);
+        Some(byte_of(chars.start)..byte_of(chars.end))
+    }
+
     /// `path:line:col` (1-based line and column) of a diagnostic's start.
     pub fn location(&self, d: &Diagnostic) -> Option<String> {
         let (path, _) = self.get(d.file?)?;

@@ -36,6 +36,8 @@ pub struct Param {
     pub fixed: bool,
     /// Where it was declared.
     pub loc: Loc,
+    /// Where its default value is written.
+    pub default_loc: Loc,
 }
 
 impl Param {

@@ -11,10 +11,12 @@ pub mod modal;
 pub use havoc_model::plan;
 pub mod plot;
 pub mod report;
+pub mod sensitivity;
 pub mod solver;
 pub mod study;
 pub mod sweep;
 pub mod timedomain;
+pub mod tuning;
 
 pub use havoc_model as model;
 pub use solver::{Response, SolveError, Solver};

@@ -7,3 +7,4 @@ pub mod modes;
 pub mod reproduce;
 pub mod simulate;
 pub mod sweep;
+pub mod tune;

@@ -1,0 +1,223 @@
+//! `havoc tune-dva FILE --absorber NAME --objective (rms|peak):OUTPUT:F1:F2`:
+//! Den Hartog's tuning, then a gradient search on the real objective.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use havoc::tuning::{self, Kind};
+use havoc_model::units;
+
+use crate::common::{fail, load, Failure, ModelArgs};
+
+/// Output formats of `havoc tune-dva`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Format {
+    /// A readable summary.
+    #[default]
+    Text,
+    /// One JSON object.
+    Json,
+}
+
+/// Arguments of `havoc tune-dva`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// The absorber's link (its mass, stiffness and damping are tuned).
+    #[arg(long)]
+    absorber: String,
+    /// What to minimise: `rms:OUTPUT:F1:F2` or `peak:OUTPUT:F1:F2` (Hz).
+    #[arg(long)]
+    objective: String,
+    /// Tune the absorber's mass too, up to this many kg.
+    #[arg(long, value_name = "KG")]
+    mass_max: Option<f64>,
+    /// Write the model with the tuned values here.
+    #[arg(short, long, value_name = "TUNED.havoc")]
+    output: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
+}
+
+/// Runs `havoc tune-dva`.
+pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
+    if let Some(m) = args.mass_max {
+        if !(m.is_finite() && m > 0.0) {
+            return fail(format!(
+                "--mass-max {m}: the mass budget must be a positive number of kg"
+            ));
+        }
+    }
+    let l = load(&args.model, err)?;
+    let objective = tuning::parse_objective(&args.objective, &l.model)
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    let abs = tuning::find_absorber(&l.model, &args.absorber)
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    let t = tuning::tune(&l.eqs, &l.values, &abs, &objective, args.mass_max)
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    let name = |i: usize| l.model.params[i].name.clone();
+    let kind = if objective.kind == Kind::Rms {
+        "rms"
+    } else {
+        "peak"
+    };
+    let out_name = &l.model.outputs[objective.output].name;
+    if let Some(path) = &args.output {
+        write_tuned(
+            &args.model.file,
+            path,
+            &l.model,
+            &[
+                (abs.mass, t.mass),
+                (abs.stiffness, t.stiffness),
+                (abs.damping, t.damping),
+            ],
+            &args.objective,
+        )?;
+    }
+    match args.format {
+        Format::Json => {
+            let doc = serde_json::json!({
+                "objective": args.objective,
+                "primary_hz": t.start.primary_hz,
+                "modal_mass_kg": t.start.modal_mass,
+                "mu": t.start.mu,
+                "den_hartog": {"stiffness": t.start.stiffness, "damping": t.start.damping, "zeta": t.start.zeta, "absorber_hz": t.start.absorber_hz},
+                "before": t.objective_before,
+                "den_hartog_objective": t.objective_start,
+                "after": t.objective_after,
+                "tuned": {name(abs.mass): t.mass, name(abs.stiffness): t.stiffness, name(abs.damping): t.damping},
+                "evaluations": t.evaluations,
+            });
+            writeln!(
+                out,
+                "{}",
+                serde_json::to_string_pretty(&doc).map_err(|e| Failure(format!("error: {e}")))?
+            )?;
+        }
+        Format::Text => {
+            let f = units::format_number;
+            writeln!(
+                out,
+                "absorber `{}` on `{}`: {kind} of |{out_name}| over {}-{} Hz",
+                args.absorber,
+                l.model.dofs[abs.attachment].name,
+                f(objective.f1),
+                f(objective.f2)
+            )?;
+            writeln!(
+                out,
+                "primary mode {} Hz, modal mass {} kg, mass ratio {}",
+                f(t.start.primary_hz),
+                f(t.start.modal_mass),
+                f(t.start.mu)
+            )?;
+            writeln!(
+                out,
+                "Den Hartog: {} = {} N/m, {} = {} N*s/m (f_a {} Hz, zeta {})",
+                name(abs.stiffness),
+                f(t.start.stiffness),
+                name(abs.damping),
+                f(t.start.damping),
+                f(t.start.absorber_hz),
+                f(t.start.zeta)
+            )?;
+            writeln!(
+                out,
+                "tuned:      {} = {} kg, {} = {} N/m, {} = {} N*s/m",
+                name(abs.mass),
+                f(t.mass),
+                name(abs.stiffness),
+                f(t.stiffness),
+                name(abs.damping),
+                f(t.damping)
+            )?;
+            writeln!(
+                out,
+                "objective:  before {}, Den Hartog {}, after {} ({} gradient evaluations)",
+                f(t.objective_before),
+                f(t.objective_start),
+                f(t.objective_after),
+                t.evaluations
+            )?;
+            if let Some(p) = &args.output {
+                writeln!(out, "wrote {}", p.display())?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Writes a copy of the model file with the tuned parameters' defaults replaced.
+fn write_tuned(
+    source: &Path,
+    dest: &Path,
+    model: &havoc_model::Model,
+    tuned: &[(usize, f64)],
+    objective: &str,
+) -> Result<(), Failure> {
+    let mut loader = havoc_model::Loader::new();
+    let Some(file) = loader.load_file(source) else {
+        return fail(format!("cannot read {}", source.display()));
+    };
+    let (_, text) = loader.sources.get(file).unwrap_or(("", ""));
+    let mut edits = Vec::new();
+    for &(i, v) in tuned {
+        let p = &model.params[i];
+        // The declaration must be in this file (a parent's would need its own copy).
+        let decl_path = loader
+            .sources
+            .get(p.default_loc.file)
+            .map(|x| x.0.to_string());
+        let here = loader.sources.get(file).map(|x| x.0.to_string());
+        if decl_path != here {
+            return fail(format!(
+                "parameter `{}` is declared in {}, not in {}; write the tuned value there",
+                p.name,
+                decl_path.unwrap_or_default(),
+                source.display()
+            ));
+        }
+        let Some(range) = loader.sources.byte_range(file, p.default_loc.span) else {
+            return fail(format!("cannot locate the default of `{}`", p.name));
+        };
+        let value = format!(
+            "{:.6e} {}",
+            v / units::lookup(p.kind.display_unit).map_or(1.0, |u| u.factor),
+            p.kind.display_unit
+        );
+        edits.push((range, value.trim().to_string()));
+    }
+    edits.sort_by_key(|e| std::cmp::Reverse(e.0.start));
+    let mut new = text.to_string();
+    for (range, value) in edits {
+        new.replace_range(range, &value);
+    }
+    // Imports stay valid wherever the copy goes.
+    let base = source.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+    let mut lines: Vec<String> = Vec::new();
+    for line in new.lines() {
+        let trimmed = line.trim_start();
+        if let Some(rest) = trimmed.strip_prefix("import \"") {
+            if let Some(end) = rest.find('"') {
+                let target = base.join(&rest[..end]);
+                let abs = target.canonicalize().unwrap_or(target);
+                lines.push(format!(
+                    "import {:?};{}",
+                    abs.display().to_string(),
+                    &rest[end + 1..].trim_start_matches(';')
+                ));
+                continue;
+            }
+        }
+        lines.push(line.to_string());
+    }
+    let body = format!(
+        "// Tuned by `havoc tune-dva` for {objective}.\n{}\n",
+        lines.join("\n")
+    );
+    std::fs::write(dest, body)
+        .map_err(|e| Failure(format!("error: cannot write {}: {e}", dest.display())))
+}

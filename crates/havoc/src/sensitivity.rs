@@ -1,0 +1,166 @@
+//! Analytic sensitivities of the response to the parameters.
+//!
+//! With Z x = b, Z = K − ω²M + iωC and b = kb + iω cb, a parameter p moves the
+//! solution by dx/dp = Z⁻¹ (db/dp − dZ/dp x); an output T = r·x moves by
+//! dr/dp·x + r·dx/dp, and its magnitude by Re(conj(T) dT/dp)/|T|. The
+//! derivatives of every entry come from the symbolic derivation.
+
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
+
+use havoc_model::expr::Expr;
+use havoc_model::Equations;
+
+/// The symbolic derivatives of the equations with respect to some parameters.
+pub struct SymbolicDerivatives {
+    /// The parameters, by index into the model's list.
+    pub params: Vec<usize>,
+    per_param: Vec<Derived>,
+}
+
+struct Derived {
+    m: Vec<Expr>,
+    c: Vec<Expr>,
+    k: Vec<Expr>,
+    kb: Vec<Expr>,
+    cb: Vec<Expr>,
+    outputs: Vec<Expr>,
+}
+
+impl SymbolicDerivatives {
+    /// Differentiates every entry of `eqs` with respect to each of `params`.
+    pub fn new(eqs: &Equations, params: &[usize]) -> SymbolicDerivatives {
+        let flat = |m: &Vec<Vec<Expr>>, p: usize| m.iter().flatten().map(|e| e.diff(p)).collect();
+        let per_param = params
+            .iter()
+            .map(|&p| Derived {
+                m: flat(&eqs.m, p),
+                c: flat(&eqs.c, p),
+                k: flat(&eqs.k, p),
+                kb: eqs.kb.iter().map(|e| e.diff(p)).collect(),
+                cb: eqs.cb.iter().map(|e| e.diff(p)).collect(),
+                outputs: eqs
+                    .outputs
+                    .iter()
+                    .flat_map(|(_, r)| r.iter().map(move |e| e.diff(p)))
+                    .collect(),
+            })
+            .collect();
+        SymbolicDerivatives {
+            params: params.to_vec(),
+            per_param,
+        }
+    }
+
+    /// Derivatives with respect to every parameter of the model.
+    pub fn all(eqs: &Equations) -> SymbolicDerivatives {
+        let all: Vec<usize> = (0..eqs.params.len()).collect();
+        SymbolicDerivatives::new(eqs, &all)
+    }
+}
+
+/// The outputs and their derivatives at one frequency.
+#[derive(Clone, Debug)]
+pub struct OutputSensitivity {
+    /// Output ratios T.
+    pub outputs: Vec<Complex64>,
+    /// dT/dp: `[param][output]`, in the order of [`SymbolicDerivatives::params`].
+    pub d_outputs: Vec<Vec<Complex64>>,
+}
+
+impl OutputSensitivity {
+    /// d|T_o|/dp for every parameter of the set.
+    pub fn d_magnitude(&self, output: usize) -> Vec<f64> {
+        let t = self.outputs[output];
+        self.d_outputs
+            .iter()
+            .map(|d| (t.conj() * d[output]).re / t.norm())
+            .collect()
+    }
+}
+
+/// Evaluates the derivatives at a parameter set and solves them at ω (rad/s).
+pub fn at(
+    eqs: &Equations,
+    sd: &SymbolicDerivatives,
+    values: &[f64],
+    omega: f64,
+) -> Option<OutputSensitivity> {
+    let n = eqs.n();
+    let num = eqs.evaluate(values);
+    let z = DMatrix::from_fn(n, n, |i, j| {
+        Complex64::new(
+            num.k[i * n + j] - omega * omega * num.m[i * n + j],
+            omega * num.c[i * n + j],
+        )
+    });
+    let lu = z.lu();
+    let b = DVector::from_fn(n, |i, _| Complex64::new(num.kb[i], omega * num.cb[i]));
+    let x = lu.solve(&b)?;
+    let n_out = eqs.outputs.len();
+    let outputs: Vec<Complex64> = (0..n_out)
+        .map(|o| (0..n).map(|i| x[i] * num.outputs[o * n + i]).sum())
+        .collect();
+    let mut d_outputs = Vec::with_capacity(sd.per_param.len());
+    for d in &sd.per_param {
+        let ev = |e: &[Expr]| -> Vec<f64> { e.iter().map(|x| x.eval(values)).collect() };
+        let (dm, dc, dk) = (ev(&d.m), ev(&d.c), ev(&d.k));
+        let (dkb, dcb, dout) = (ev(&d.kb), ev(&d.cb), ev(&d.outputs));
+        let rhs = DVector::from_fn(n, |i, _| {
+            let mut r = Complex64::new(dkb[i], omega * dcb[i]);
+            for j in 0..n {
+                let dz = Complex64::new(
+                    dk[i * n + j] - omega * omega * dm[i * n + j],
+                    omega * dc[i * n + j],
+                );
+                if dz.re != 0.0 || dz.im != 0.0 {
+                    r -= dz * x[j];
+                }
+            }
+            r
+        });
+        let dx = lu.solve(&rhs)?;
+        d_outputs.push(
+            (0..n_out)
+                .map(|o| {
+                    (0..n)
+                        .map(|i| dx[i] * num.outputs[o * n + i] + x[i] * dout[o * n + i])
+                        .sum()
+                })
+                .collect(),
+        );
+    }
+    Some(OutputSensitivity { outputs, d_outputs })
+}
+
+/// Band RMS of output `o` over a uniform grid and its gradient with respect
+/// to the parameters of `sd` (trapezoid rule, as [`crate::sweep::band_rms`]).
+pub fn rms_gradient(
+    eqs: &Equations,
+    sd: &SymbolicDerivatives,
+    values: &[f64],
+    output: usize,
+    freqs: &[f64],
+) -> Option<(f64, Vec<f64>)> {
+    let np = sd.params.len();
+    let mut integral = 0.0;
+    let mut d_integral = vec![0.0; np];
+    let mut prev: Option<(f64, f64, Vec<f64>)> = None;
+    for &f in freqs {
+        let s = at(eqs, sd, values, 2.0 * std::f64::consts::PI * f)?;
+        let mag = s.outputs[output].norm();
+        let dmag = s.d_magnitude(output);
+        if let Some((f0, m0, d0)) = &prev {
+            let h = f - f0;
+            integral += 0.5 * h * (m0 * m0 + mag * mag);
+            for k in 0..np {
+                d_integral[k] += h * (m0 * d0[k] + mag * dmag[k]);
+            }
+        }
+        prev = Some((f, mag, dmag));
+    }
+    let span = freqs[freqs.len() - 1] - freqs[0];
+    let rms = (integral / span).sqrt();
+    let grad = d_integral.iter().map(|d| d / (2.0 * rms * span)).collect();
+    Some((rms, grad))
+}

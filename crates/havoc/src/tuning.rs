@@ -1,0 +1,513 @@
+//! Dynamic vibration absorber tuning.
+//!
+//! The start is Den Hartog's classical tuning on the mode the absorber sits
+//! on (the mode of the model without the absorber with the largest motion at
+//! the attachment, its modal mass there giving the mass ratio μ). A BFGS
+//! search over the logarithms of the absorber's stiffness and damping (and
+//! mass, up to a budget) then minimises the real objective with analytic
+//! gradients ([`crate::sensitivity`]). A peak objective is approached through
+//! p-norms of |T| over the band with growing p (smooth, so gradients apply),
+//! then measured exactly.
+
+use havoc_model::expr::Expr;
+use havoc_model::model::{Coupling, Point};
+use havoc_model::{Equations, Model};
+
+use crate::sensitivity::{self, SymbolicDerivatives};
+use crate::solver::Solver;
+use crate::sweep::Grid;
+
+/// What to minimise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// Band RMS of |T|.
+    Rms,
+    /// Largest |T| in the band.
+    Peak,
+}
+
+/// An objective: a kind, an output and a band (Hz).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Objective {
+    /// RMS or peak.
+    pub kind: Kind,
+    /// Output index.
+    pub output: usize,
+    /// Band start (Hz).
+    pub f1: f64,
+    /// Band end (Hz).
+    pub f2: f64,
+}
+
+/// Parses `rms:OUTPUT:F1:F2` or `peak:OUTPUT:F1:F2` against a model's outputs.
+pub fn parse_objective(text: &str, model: &Model) -> Result<Objective, String> {
+    let parts: Vec<&str> = text.split(':').collect();
+    let [kind, output, f1, f2] = parts.as_slice() else {
+        return Err(format!(
+            "--objective {text}: expected rms:OUTPUT:F1:F2 or peak:OUTPUT:F1:F2"
+        ));
+    };
+    let kind = match *kind {
+        "rms" => Kind::Rms,
+        "peak" => Kind::Peak,
+        other => {
+            return Err(format!(
+                "--objective {text}: `{other}` is neither rms nor peak"
+            ))
+        }
+    };
+    let output = model
+        .outputs
+        .iter()
+        .position(|o| o.name == *output)
+        .ok_or_else(|| {
+            let names: Vec<&str> = model.outputs.iter().map(|o| o.name.as_str()).collect();
+            format!(
+                "--objective {text}: no output `{output}`; the outputs are {}",
+                names.join(", ")
+            )
+        })?;
+    let num = |s: &str| {
+        s.trim()
+            .trim_end_matches("Hz")
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+    };
+    let (Some(f1), Some(f2)) = (num(f1), num(f2)) else {
+        return Err(format!(
+            "--objective {text}: the band F1:F2 must be two numbers in Hz"
+        ));
+    };
+    if !(f1 > 0.0 && f2 > f1) {
+        return Err(format!(
+            "--objective {text}: the band must satisfy 0 < F1 < F2"
+        ));
+    }
+    Ok(Objective {
+        kind,
+        output,
+        f1,
+        f2,
+    })
+}
+
+/// The absorber's parameters in a model.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Absorber {
+    /// The absorber's mass parameter.
+    pub mass: usize,
+    /// Its stiffness parameter.
+    pub stiffness: usize,
+    /// Its damping parameter.
+    pub damping: usize,
+    /// The absorber's DOF.
+    pub dof: usize,
+    /// The DOF it is attached to.
+    pub attachment: usize,
+}
+
+fn plain_param(e: Option<&Expr>) -> Option<usize> {
+    match e {
+        Some(Expr::Param(i)) => Some(*i),
+        _ => None,
+    }
+}
+
+/// Finds the absorber: a link `name` between two point masses, one of which
+/// (the absorber) no other element touches, with a parameter as its stiffness,
+/// damping and mass.
+pub fn find_absorber(model: &Model, name: &str) -> Result<Absorber, String> {
+    let el = model
+        .elements
+        .iter()
+        .find(|e| e.name == name)
+        .ok_or_else(|| {
+            let names: Vec<&str> = model.elements.iter().map(|e| e.name.as_str()).collect();
+            format!(
+                "--absorber {name}: model `{}` has no element `{name}`; its elements are {}",
+                model.name,
+                names.join(", ")
+            )
+        })?;
+    let Coupling::Linear(Point::Dof(a), Point::Dof(b), _) = el.coupling else {
+        return Err(format!(
+            "--absorber {name}: the absorber link must join two masses"
+        ));
+    };
+    let touches = |d: usize| {
+        model
+            .elements
+            .iter()
+            .filter(|e| matches!(e.coupling, Coupling::Linear(p, q, _) if p == Point::Dof(d) || q == Point::Dof(d)))
+            .count()
+    };
+    let (dof, attachment) = match (touches(a), touches(b)) {
+        (_, 1) => (b, a),
+        (1, _) => (a, b),
+        _ => return Err(format!("--absorber {name}: neither end is held by this link alone, so there is no absorber mass")),
+    };
+    let msg = |what: &str| {
+        format!("--absorber {name}: its {what} must be a parameter of its own to be tuned")
+    };
+    Ok(Absorber {
+        mass: plain_param(model.dofs[dof].mass.as_ref()).ok_or_else(|| msg("mass"))?,
+        stiffness: plain_param(el.k.as_ref()).ok_or_else(|| msg("stiffness"))?,
+        damping: plain_param(el.c.as_ref()).ok_or_else(|| msg("damping"))?,
+        dof,
+        attachment,
+    })
+}
+
+/// Den Hartog's tuning on the primary mode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DenHartog {
+    /// The primary mode's natural frequency (Hz).
+    pub primary_hz: f64,
+    /// The primary's modal mass at the attachment (kg).
+    pub modal_mass: f64,
+    /// Mass ratio μ.
+    pub mu: f64,
+    /// Optimal absorber frequency (Hz), f_p/(1 + μ).
+    pub absorber_hz: f64,
+    /// Optimal damping ratio sqrt(3μ/(8(1+μ)³)).
+    pub zeta: f64,
+    /// Absorber stiffness (N/m).
+    pub stiffness: f64,
+    /// Absorber damping (N·s/m).
+    pub damping: f64,
+}
+
+impl DenHartog {
+    /// The classical formulas for an absorber of mass `m` on a primary of
+    /// frequency `fp` (Hz) and modal mass `modal_mass`.
+    pub fn new(fp: f64, modal_mass: f64, m: f64) -> DenHartog {
+        let mu = m / modal_mass;
+        let fa = fp / (1.0 + mu);
+        let zeta = (3.0 * mu / (8.0 * (1.0 + mu).powi(3))).sqrt();
+        let wa = 2.0 * std::f64::consts::PI * fa;
+        DenHartog {
+            primary_hz: fp,
+            modal_mass,
+            mu,
+            absorber_hz: fa,
+            zeta,
+            stiffness: m * wa * wa,
+            damping: 2.0 * zeta * m * wa,
+        }
+    }
+}
+
+/// Den Hartog's start: the primary mode from the model without the absorber.
+pub fn den_hartog(
+    eqs: &Equations,
+    values: &[f64],
+    abs: &Absorber,
+    objective: &Objective,
+) -> Result<DenHartog, String> {
+    let mut without = values.to_vec();
+    without[abs.stiffness] = 0.0;
+    without[abs.damping] = 0.0;
+    let num = eqs.evaluate(&without);
+    // Drop the (now free) absorber DOF.
+    let keep: Vec<usize> = (0..num.n).filter(|&i| i != abs.dof).collect();
+    let n = keep.len();
+    let pick = |m: &[f64]| -> Vec<f64> {
+        keep.iter()
+            .flat_map(|&i| keep.iter().map(move |&j| m[i * num.n + j]))
+            .collect()
+    };
+    let reduced = havoc_model::Evaluated {
+        n,
+        m: pick(&num.m),
+        c: pick(&num.c),
+        k: pick(&num.k),
+        kb: keep.iter().map(|&i| num.kb[i]).collect(),
+        cb: keep.iter().map(|&i| num.cb[i]).collect(),
+        kbb: num.kbb,
+        cbb: num.cbb,
+        outputs: Vec::new(),
+    };
+    let massless: Vec<bool> = keep.iter().map(|&i| eqs.massless[i]).collect();
+    let modes = crate::modal::undamped_modes(&reduced, &massless)?;
+    let at = keep
+        .iter()
+        .position(|&i| i == abs.attachment)
+        .ok_or("the attachment DOF is the absorber")?;
+    let candidates: Vec<(f64, f64)> = modes
+        .freqs_hz
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| **f > 1e-9)
+        .map(|(k, f)| (*f, modes.shapes[(at, k)].powi(2)))
+        .collect();
+    let in_band: Vec<(f64, f64)> = candidates
+        .iter()
+        .copied()
+        .filter(|(f, _)| *f >= objective.f1 && *f <= objective.f2)
+        .collect();
+    let pool = if in_band.is_empty() {
+        &candidates
+    } else {
+        &in_band
+    };
+    let &(fp, phi2) = pool
+        .iter()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .ok_or("the model without its absorber has no vibration mode at the attachment")?;
+    Ok(DenHartog::new(fp, 1.0 / phi2, values[abs.mass]))
+}
+
+/// Where the search ended.
+#[derive(Clone, Debug)]
+pub struct Tuned {
+    /// Den Hartog's start.
+    pub start: DenHartog,
+    /// The objective at the model's own values.
+    pub objective_before: f64,
+    /// The objective at Den Hartog's tuning.
+    pub objective_start: f64,
+    /// The objective after the search.
+    pub objective_after: f64,
+    /// The tuned mass, stiffness and damping (SI).
+    pub mass: f64,
+    /// Tuned stiffness (N/m).
+    pub stiffness: f64,
+    /// Tuned damping (N·s/m).
+    pub damping: f64,
+    /// Gradient evaluations used.
+    pub evaluations: usize,
+}
+
+/// Frequencies of the band's grid.
+fn band(objective: &Objective) -> Vec<f64> {
+    Grid::Range {
+        a: objective.f1,
+        b: objective.f2,
+        points: 1500,
+        log: false,
+    }
+    .freqs()
+}
+
+/// The exact objective: RMS on the grid, or the peak refined by golden section
+/// around the grid's largest value.
+pub fn measure(eqs: &Equations, values: &[f64], objective: &Objective) -> Result<f64, String> {
+    let freqs = band(objective);
+    let mut s = Solver::new(eqs, values);
+    let mut mag = |f: f64| -> Result<f64, String> {
+        s.response(2.0 * std::f64::consts::PI * f)
+            .map(|r| r.outputs[objective.output].norm())
+            .map_err(|e| e.to_string())
+    };
+    let mags: Vec<f64> = freqs.iter().map(|&f| mag(f)).collect::<Result<_, _>>()?;
+    match objective.kind {
+        Kind::Rms => Ok(crate::sweep::band_rms(&freqs, &mags)),
+        Kind::Peak => {
+            let (i, _) = mags
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::NEG_INFINITY),
+                    |a, (i, m)| if *m > a.1 { (i, *m) } else { a },
+                );
+            let (mut lo, mut hi) = (
+                freqs[i.saturating_sub(1)],
+                freqs[(i + 1).min(freqs.len() - 1)],
+            );
+            let g = (5f64.sqrt() - 1.0) / 2.0;
+            for _ in 0..60 {
+                let (a, b) = (hi - g * (hi - lo), lo + g * (hi - lo));
+                if mag(a)? > mag(b)? {
+                    hi = b;
+                } else {
+                    lo = a;
+                }
+            }
+            Ok(mag(0.5 * (lo + hi))?.max(mags[i]))
+        }
+    }
+}
+
+/// A smooth objective and its gradient in the log-parameters θ = ln p.
+fn smooth(
+    eqs: &Equations,
+    sd: &SymbolicDerivatives,
+    values: &[f64],
+    objective: &Objective,
+    p_norm: f64,
+) -> Option<(f64, Vec<f64>)> {
+    let freqs = band(objective);
+    let np = sd.params.len();
+    let (j, grad) = match objective.kind {
+        Kind::Rms => sensitivity::rms_gradient(eqs, sd, values, objective.output, &freqs)?,
+        Kind::Peak => {
+            let mut mags = Vec::with_capacity(freqs.len());
+            let mut dmags = Vec::with_capacity(freqs.len());
+            for &f in &freqs {
+                let s = sensitivity::at(eqs, sd, values, 2.0 * std::f64::consts::PI * f)?;
+                mags.push(s.outputs[objective.output].norm());
+                dmags.push(s.d_magnitude(objective.output));
+            }
+            // J = (mean |T|^p)^(1/p), computed on |T|/max so that it cannot overflow.
+            let top = mags.iter().copied().fold(0.0, f64::max);
+            let mean_u: f64 =
+                mags.iter().map(|m| (m / top).powf(p_norm)).sum::<f64>() / mags.len() as f64;
+            let j = top * mean_u.powf(1.0 / p_norm);
+            let mut g = vec![0.0; np];
+            for (m, d) in mags.iter().zip(&dmags) {
+                let w = (m / top).powf(p_norm - 1.0);
+                for k in 0..np {
+                    g[k] += w * d[k];
+                }
+            }
+            let scale = mean_u.powf(1.0 / p_norm - 1.0) / mags.len() as f64;
+            (j, g.iter().map(|x| x * scale).collect())
+        }
+    };
+    // d/dθ = p d/dp.
+    let g = grad
+        .iter()
+        .zip(&sd.params)
+        .map(|(d, &i)| d * values[i])
+        .collect();
+    Some((j, g))
+}
+
+/// Minimises `f` over θ with BFGS and a backtracking line search; `upper`
+/// bounds some coordinates (projected). Returns the best θ.
+fn bfgs(
+    mut theta: Vec<f64>,
+    upper: &[Option<f64>],
+    f: &mut dyn FnMut(&[f64]) -> Option<(f64, Vec<f64>)>,
+    count: &mut usize,
+) -> Vec<f64> {
+    let n = theta.len();
+    let project = |t: &mut Vec<f64>| {
+        for (x, u) in t.iter_mut().zip(upper) {
+            if let Some(u) = u {
+                *x = x.min(*u);
+            }
+        }
+    };
+    project(&mut theta);
+    let Some((mut fx, mut g)) = f(&theta) else {
+        return theta;
+    };
+    *count += 1;
+    let mut h: Vec<Vec<f64>> = (0..n)
+        .map(|i| (0..n).map(|j| if i == j { 0.1 } else { 0.0 }).collect())
+        .collect();
+    for _ in 0..200 {
+        let dir: Vec<f64> = (0..n)
+            .map(|i| -(0..n).map(|j| h[i][j] * g[j]).sum::<f64>())
+            .collect();
+        let slope: f64 = dir.iter().zip(&g).map(|(d, g)| d * g).sum();
+        let dir = if slope < 0.0 {
+            dir
+        } else {
+            g.iter().map(|x| -x).collect()
+        };
+        let slope: f64 = dir.iter().zip(&g).map(|(d, g)| d * g).sum();
+        let mut step = 1.0;
+        let mut accepted = None;
+        for _ in 0..40 {
+            let mut t: Vec<f64> = theta.iter().zip(&dir).map(|(x, d)| x + step * d).collect();
+            project(&mut t);
+            if let Some((ft, gt)) = f(&t) {
+                *count += 1;
+                if ft <= fx + 1e-4 * step * slope {
+                    accepted = Some((t, ft, gt));
+                    break;
+                }
+            }
+            step *= 0.5;
+        }
+        let Some((t, ft, gt)) = accepted else { break };
+        let s: Vec<f64> = t.iter().zip(&theta).map(|(a, b)| a - b).collect();
+        let y: Vec<f64> = gt.iter().zip(&g).map(|(a, b)| a - b).collect();
+        let sy: f64 = s.iter().zip(&y).map(|(a, b)| a * b).sum();
+        let improvement = (fx - ft) / fx.abs().max(1e-300);
+        theta = t;
+        fx = ft;
+        g = gt;
+        if sy > 1e-300 {
+            // H ← (I − ρ s yᵀ) H (I − ρ y sᵀ) + ρ s sᵀ
+            let rho = 1.0 / sy;
+            let hy: Vec<f64> = (0..n)
+                .map(|i| (0..n).map(|j| h[i][j] * y[j]).sum())
+                .collect();
+            let yhy: f64 = y.iter().zip(&hy).map(|(a, b)| a * b).sum();
+            for i in 0..n {
+                for j in 0..n {
+                    h[i][j] +=
+                        rho * ((1.0 + rho * yhy) * s[i] * s[j] - hy[i] * s[j] - s[i] * hy[j]);
+                }
+            }
+        }
+        if improvement.abs() < 1e-13
+            || g.iter().map(|x| x * x).sum::<f64>().sqrt() < 1e-12 * fx.abs()
+        {
+            break;
+        }
+    }
+    theta
+}
+
+/// Tunes the absorber for the objective, from Den Hartog's start; the mass is
+/// tuned too when `mass_max` is given (up to that budget).
+pub fn tune(
+    eqs: &Equations,
+    values: &[f64],
+    abs: &Absorber,
+    objective: &Objective,
+    mass_max: Option<f64>,
+) -> Result<Tuned, String> {
+    let objective_before = measure(eqs, values, objective)?;
+    let mut v = values.to_vec();
+    if let Some(mm) = mass_max {
+        v[abs.mass] = v[abs.mass].min(mm);
+    }
+    let start = den_hartog(eqs, &v, abs, objective)?;
+    v[abs.stiffness] = start.stiffness;
+    v[abs.damping] = start.damping;
+    let objective_start = measure(eqs, &v, objective)?;
+    let mut params = vec![abs.stiffness, abs.damping];
+    let mut upper = vec![None, None];
+    if let Some(mm) = mass_max {
+        params.push(abs.mass);
+        upper.push(Some(mm.ln()));
+    }
+    let sd = SymbolicDerivatives::new(eqs, &params);
+    let mut theta: Vec<f64> = params.iter().map(|&i| v[i].ln()).collect();
+    let mut evaluations = 0;
+    let stages: &[f64] = match objective.kind {
+        Kind::Rms => &[1.0],
+        Kind::Peak => &[8.0, 32.0, 128.0, 512.0, 2048.0],
+    };
+    for &p_norm in stages {
+        let base = v.clone();
+        let mut f = |t: &[f64]| {
+            let mut w = base.clone();
+            for (k, &i) in params.iter().enumerate() {
+                w[i] = t[k].exp();
+            }
+            smooth(eqs, &sd, &w, objective, p_norm)
+        };
+        theta = bfgs(theta, &upper, &mut f, &mut evaluations);
+        for (k, &i) in params.iter().enumerate() {
+            v[i] = theta[k].exp();
+        }
+    }
+    let objective_after = measure(eqs, &v, objective)?;
+    Ok(Tuned {
+        start,
+        objective_before,
+        objective_start,
+        objective_after,
+        mass: v[abs.mass],
+        stiffness: v[abs.stiffness],
+        damping: v[abs.damping],
+        evaluations,
+    })
+}
