@@ -35,6 +35,14 @@ enum Command {
     Modes(commands::modes::Args),
     /// The reference study: RMS tables, reductions, figures, validation, report.
     Reproduce(commands::reproduce::Args),
+    /// The ISO 5349-1 hand-arm weighting Wh at frequencies, bands or on a sampled signal.
+    Weighting(commands::weighting::Args),
+    /// Daily exposure A(8) against the EU values; weighted spectra through a model.
+    Exposure(commands::exposure::Args),
+    /// ISO 10819-style isolator assessment (TR_M, TR_H) from two models.
+    Isolator(commands::isolator::Args),
+    /// Parameters ranked by their effect on a band RMS (analytic derivatives).
+    Sensitivity(commands::sensitivity::Args),
     /// Tune a dynamic vibration absorber: Den Hartog's start, then a gradient search.
     #[command(name = "tune-dva")]
     TuneDva(commands::tune::Args),
@@ -64,6 +72,10 @@ pub fn run(args: &[String], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         Command::Matrices(a) => commands::matrices::run(&a, out, err),
         Command::Modes(a) => commands::modes::run(&a, out, err),
         Command::Reproduce(a) => commands::reproduce::run(&a, out, err),
+        Command::Weighting(a) => commands::weighting::run(&a, out, err),
+        Command::Exposure(a) => commands::exposure::run(&a, out, err),
+        Command::Isolator(a) => commands::isolator::run(&a, out, err),
+        Command::Sensitivity(a) => commands::sensitivity::run(&a, out, err),
         Command::TuneDva(a) => commands::tune::run(&a, out, err),
         Command::Simulate(a) => commands::simulate::run(&a, out, err),
     };

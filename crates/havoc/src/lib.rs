@@ -6,6 +6,8 @@
 //! RMS values on top of it.
 #![forbid(unsafe_code)]
 
+pub mod exposure;
+pub mod isolator;
 pub mod modal;
 /// The elimination plan (shared with the code generator).
 pub use havoc_model::plan;

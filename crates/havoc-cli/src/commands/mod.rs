@@ -1,10 +1,14 @@
 //! One module per command.
 
 pub mod check;
+pub mod exposure;
 pub mod info;
+pub mod isolator;
 pub mod matrices;
 pub mod modes;
 pub mod reproduce;
+pub mod sensitivity;
 pub mod simulate;
 pub mod sweep;
 pub mod tune;
+pub mod weighting;

@@ -60,8 +60,28 @@ fn parse_sine(spec: &str) -> Result<(f64, f64, f64), Failure> {
     }
 }
 
-/// Reads a `t,x0` CSV: at least two rows, increasing times, finite values.
-pub fn read_input(path: &std::path::Path) -> Result<(Vec<f64>, Vec<f64>), Failure> {
+/// The first two column names of a CSV file.
+pub fn header(path: &std::path::Path) -> Result<(String, String), Failure> {
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| Failure(format!("error: cannot read {}: {e}", path.display())))?;
+    let h = reader
+        .headers()
+        .map_err(|e| Failure(format!("error: {}: {e}", path.display())))?;
+    Ok((
+        h.get(0).unwrap_or("").to_string(),
+        h.get(1).unwrap_or("").to_string(),
+    ))
+}
+
+/// Reads two named columns of a CSV: at least two rows, finite values, the
+/// first column increasing.
+pub fn read_columns(
+    path: &std::path::Path,
+    first: &str,
+    second: &str,
+) -> Result<(Vec<f64>, Vec<f64>), Failure> {
     let shown = path.display();
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
@@ -72,9 +92,9 @@ pub fn read_input(path: &std::path::Path) -> Result<(Vec<f64>, Vec<f64>), Failur
         .map_err(|e| Failure(format!("error: {shown}: {e}")))?
         .clone();
     let col = |name: &str| headers.iter().position(|h| h == name);
-    let (Some(ct), Some(cx)) = (col("t"), col("x0")) else {
+    let (Some(ct), Some(cx)) = (col(first), col(second)) else {
         return fail(format!(
-            "{shown}: expected a header with columns `t,x0`, found `{}`",
+            "{shown}: expected a header with columns `{first},{second}`, found `{}`",
             headers.iter().collect::<Vec<_>>().join(",")
         ));
     };
@@ -93,11 +113,11 @@ pub fn read_input(path: &std::path::Path) -> Result<(Vec<f64>, Vec<f64>), Failur
                     ))
                 })
         };
-        let (tv, xv) = (get(ct, "t")?, get(cx, "x0")?);
+        let (tv, xv) = (get(ct, first)?, get(cx, second)?);
         if let Some(&prev) = t.last() {
             if tv <= prev {
                 return fail(format!(
-                    "{shown}:{line}: times must increase, but {tv} follows {prev}"
+                    "{shown}:{line}: {first} must increase, but {tv} follows {prev}"
                 ));
             }
         }
@@ -108,6 +128,11 @@ pub fn read_input(path: &std::path::Path) -> Result<(Vec<f64>, Vec<f64>), Failur
         return fail(format!("{shown}: needs at least two samples"));
     }
     Ok((t, x))
+}
+
+/// Reads a `t,x0` CSV: at least two rows, increasing times, finite values.
+pub fn read_input(path: &std::path::Path) -> Result<(Vec<f64>, Vec<f64>), Failure> {
+    read_columns(path, "t", "x0")
 }
 
 /// Resamples (t, x) on a uniform grid of step `dt` by linear interpolation.

@@ -1,0 +1,186 @@
+//! `havoc exposure [--task A:DURATION]... [--spectrum CSV] [--model FILE --at-output NAME]`:
+//! daily exposure A(8) against the EU action and limit values, and the
+//! Wh-weighted acceleration of a handle spectrum and of what reaches the arm.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use havoc::exposure::{self, Task, ACTION_VALUE, LIMIT_VALUE};
+use serde_json::{json, Value};
+
+use crate::common::{fail, load, Failure, ModelArgs};
+
+/// Output formats.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Format {
+    /// A readable summary.
+    #[default]
+    Text,
+    /// One JSON object.
+    Json,
+}
+
+/// Arguments of `havoc exposure`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// A task: vibration total value (m/s²) and duration, `5:2h`, `3.5:90min`.
+    #[arg(long = "task", value_name = "A:DURATION")]
+    tasks: Vec<String>,
+    /// The handle's acceleration: one-third-octave CSV `freq_hz,accel_ms2`, or a sampled signal `t,accel_ms2`.
+    #[arg(long, value_name = "CSV")]
+    spectrum: Option<PathBuf>,
+    /// A model to carry the handle spectrum to one of its outputs.
+    #[arg(
+        long,
+        value_name = "FILE",
+        requires = "at_output",
+        requires = "spectrum"
+    )]
+    model: Option<PathBuf>,
+    /// The output the spectrum is carried to (HTW wrist, HTF forearm, HTU upper arm).
+    #[arg(long, value_name = "NAME", requires = "model")]
+    at_output: Option<String>,
+    /// Parameter settings of the model.
+    #[arg(long = "set", value_name = "NAME=VALUE", requires = "model")]
+    set: Vec<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
+}
+
+fn finite_or_null(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
+    }
+}
+
+/// Runs `havoc exposure`.
+pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
+    if args.tasks.is_empty() && args.spectrum.is_none() {
+        return fail("give at least one --task A:DURATION or a --spectrum CSV");
+    }
+    let tasks: Vec<Task> = args
+        .tasks
+        .iter()
+        .map(|t| exposure::parse_task(t))
+        .collect::<Result<_, _>>()
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    let mut doc = serde_json::Map::new();
+    let mut text = String::new();
+    if !tasks.is_empty() {
+        let a8 = exposure::a8(&tasks);
+        let (to_action, to_limit) = (
+            exposure::hours_to(&tasks, ACTION_VALUE),
+            exposure::hours_to(&tasks, LIMIT_VALUE),
+        );
+        doc.insert("a8".into(), json!(a8));
+        doc.insert("exceeds_action".into(), json!(a8 >= ACTION_VALUE));
+        doc.insert("exceeds_limit".into(), json!(a8 >= LIMIT_VALUE));
+        doc.insert("hours_to_action".into(), finite_or_null(to_action));
+        doc.insert("hours_to_limit".into(), finite_or_null(to_limit));
+        doc.insert("action_value".into(), json!(ACTION_VALUE));
+        doc.insert("limit_value".into(), json!(LIMIT_VALUE));
+        doc.insert(
+            "tasks".into(),
+            json!(tasks
+                .iter()
+                .map(|t| json!({"a_hv": t.a_hv, "hours": t.hours}))
+                .collect::<Vec<_>>()),
+        );
+        let verdict = |reached: bool| if reached { "reached" } else { "not reached" };
+        text.push_str(&format!(
+            "A(8) = {a8:.4} m/s^2 over {} task(s)\n",
+            tasks.len()
+        ));
+        text.push_str(&format!("  action value {ACTION_VALUE} m/s^2: {} (reached after {to_action:.3} h at this magnitude)\n", verdict(a8 >= ACTION_VALUE)));
+        text.push_str(&format!("  limit value  {LIMIT_VALUE} m/s^2: {} (reached after {to_limit:.3} h at this magnitude)\n", verdict(a8 >= LIMIT_VALUE)));
+    }
+    if let Some(path) = &args.spectrum {
+        let (first, second) = crate::commands::simulate::header(path)?;
+        let mut spec = serde_json::Map::new();
+        if first == "t" && second == "accel_ms2" {
+            if args.model.is_some() {
+                return fail(format!("{}: a sampled signal cannot be carried through a model here; give its one-third-octave spectrum (freq_hz,accel_ms2)", path.display()));
+            }
+            let (fs, a) = crate::commands::weighting::read_signal(path)?;
+            let y = exposure::wh_filter(&a, fs)
+                .map_err(|e| Failure(format!("error: {}: {e}", path.display())))?;
+            let a_hw = exposure::rms(&y);
+            spec.insert("a_hw_handle".into(), json!(a_hw));
+            spec.insert("kind".into(), json!("sampled signal, digital Wh filter"));
+            text.push_str(&format!(
+                "handle signal {}: Wh-weighted a_hw = {a_hw:.4} m/s^2\n",
+                path.display()
+            ));
+        } else {
+            let (freqs, accel) =
+                crate::commands::simulate::read_columns(path, "freq_hz", "accel_ms2")?;
+            if let Some(f) = freqs.iter().find(|f| **f <= 0.0) {
+                return fail(format!(
+                    "{}: band frequencies must be above 0 Hz, found {f}",
+                    path.display()
+                ));
+            }
+            if let Some(a) = accel.iter().find(|a| **a < 0.0) {
+                return fail(format!(
+                    "{}: accelerations must not be negative, found {a}",
+                    path.display()
+                ));
+            }
+            let handle = exposure::weighted_spectrum(&freqs, &accel, |_| 1.0);
+            spec.insert("a_hw_handle".into(), json!(handle));
+            spec.insert("kind".into(), json!("one-third-octave spectrum"));
+            text.push_str(&format!(
+                "handle spectrum {}: Wh-weighted a_hw = {handle:.4} m/s^2\n",
+                path.display()
+            ));
+            if let (Some(model), Some(name)) = (&args.model, &args.at_output) {
+                let l = load(
+                    &ModelArgs {
+                        file: model.clone(),
+                        model: None,
+                        set: args.set.clone(),
+                    },
+                    err,
+                )?;
+                let Some(o) = l.model.outputs.iter().position(|x| x.name == *name) else {
+                    let names: Vec<&str> =
+                        l.model.outputs.iter().map(|x| x.name.as_str()).collect();
+                    return fail(format!(
+                        "--at-output {name}: the model has no such output; its outputs are {}",
+                        names.join(", ")
+                    ));
+                };
+                let mut solver = havoc::Solver::new(&l.eqs, &l.values);
+                let mut ratios = Vec::new();
+                for &f in &freqs {
+                    let r = solver
+                        .response(2.0 * std::f64::consts::PI * f)
+                        .map_err(|e| Failure(format!("error: at {f} Hz: {e}")))?;
+                    ratios.push(r.outputs[o].norm());
+                }
+                let transmitted = exposure::weighted_spectrum(&freqs, &accel, |f| {
+                    ratios[freqs.iter().position(|x| *x == f).unwrap_or(0)]
+                });
+                spec.insert("output".into(), json!(name));
+                spec.insert("a_hw_output".into(), json!(transmitted));
+                text.push_str(&format!(
+                    "  transmitted to {name} ({}): Wh-weighted {transmitted:.4} m/s^2\n",
+                    l.model.name
+                ));
+            }
+        }
+        doc.insert("spectrum".into(), Value::Object(spec));
+    }
+    match args.format {
+        Format::Json => writeln!(
+            out,
+            "{}",
+            serde_json::to_string_pretty(&Value::Object(doc)).unwrap_or_default()
+        )?,
+        Format::Text => write!(out, "{text}")?,
+    }
+    Ok(())
+}

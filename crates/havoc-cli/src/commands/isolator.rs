@@ -1,0 +1,163 @@
+//! `havoc isolator BASE.havoc ISOLATED.havoc [--at-output HTW] [--spectrum CSV]`:
+//! an ISO 10819-style assessment (TR_M 25–200 Hz, TR_H 200–1250 Hz).
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use havoc::isolator::{self, BANDS, TR_H_MAX, TR_M_MAX};
+use serde_json::json;
+
+use crate::common::{fail, load, Failure, ModelArgs};
+
+/// Output formats.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Format {
+    /// A readable table.
+    #[default]
+    Text,
+    /// One JSON object.
+    Json,
+}
+
+/// Arguments of `havoc isolator`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The model without the isolator.
+    base: PathBuf,
+    /// The model with it.
+    isolated: PathBuf,
+    /// The output compared (the palm/wrist by default).
+    #[arg(long, default_value = "HTW")]
+    at_output: String,
+    /// Handle acceleration per one-third-octave band, CSV `freq_hz,accel_ms2` at the centres 25-1250 Hz.
+    #[arg(long, value_name = "CSV")]
+    spectrum: Option<PathBuf>,
+    /// Parameter settings applied to both models (where they have the parameter).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
+}
+
+/// Runs `havoc isolator`.
+pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
+    let base = load(
+        &ModelArgs {
+            file: args.base.clone(),
+            model: None,
+            set: args.set.clone(),
+        },
+        err,
+    )?;
+    let iso = load(
+        &ModelArgs {
+            file: args.isolated.clone(),
+            model: None,
+            set: args.set.clone(),
+        },
+        err,
+    )?;
+    let find = |m: &havoc_model::Model| {
+        m.outputs
+            .iter()
+            .position(|o| o.name == args.at_output)
+            .ok_or_else(|| {
+                let names: Vec<&str> = m.outputs.iter().map(|o| o.name.as_str()).collect();
+                Failure(format!(
+                    "error: --at-output {}: model `{}` has no such output; its outputs are {}",
+                    args.at_output,
+                    m.name,
+                    names.join(", ")
+                ))
+            })
+    };
+    let (bo, io) = (find(&base.model)?, find(&iso.model)?);
+    let spectrum = match &args.spectrum {
+        None => None,
+        Some(path) => {
+            let (f, a) = crate::commands::simulate::read_columns(path, "freq_hz", "accel_ms2")?;
+            let mut weights = [0.0; 18];
+            for (i, c) in BANDS.iter().enumerate() {
+                let Some(k) = f.iter().position(|x| (x / c - 1.0).abs() < 0.03) else {
+                    return fail(format!(
+                        "{}: no row for the {c} Hz band (25-1250 Hz are needed)",
+                        path.display()
+                    ));
+                };
+                if !(a[k] >= 0.0) {
+                    return fail(format!(
+                        "{}: the {c} Hz band's acceleration must not be negative",
+                        path.display()
+                    ));
+                }
+                weights[i] = a[k];
+            }
+            Some(weights)
+        }
+    };
+    let mut sb = havoc::Solver::new(&base.eqs, &base.values);
+    let mut si = havoc::Solver::new(&iso.eqs, &iso.values);
+    let r = isolator::assess(&mut sb, bo, &mut si, io, spectrum.as_ref())
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    let source = match &args.spectrum {
+        None => {
+            "flat (equal acceleration in every band); the standard's own test spectra are not used"
+                .to_string()
+        }
+        Some(p) => format!("from {}", p.display()),
+    };
+    match args.format {
+        Format::Json => {
+            let bands: Vec<_> = r.bands.iter().map(|b| json!({"centre_hz": b.centre, "base": b.base, "isolated": b.isolated, "tr": b.isolated / b.base, "handle": b.handle})).collect();
+            let doc = json!({"output": args.at_output, "spectrum": source, "tr_m": r.tr_m, "tr_h": r.tr_h, "tr_m_max": TR_M_MAX, "tr_h_max": TR_H_MAX, "passes": r.passes(), "bands": bands});
+            writeln!(
+                out,
+                "{}",
+                serde_json::to_string_pretty(&doc).unwrap_or_default()
+            )?;
+        }
+        Format::Text => {
+            writeln!(
+                out,
+                "isolator assessment at {} ({} against {}), ISO 10819-style",
+                args.at_output, iso.model.name, base.model.name
+            )?;
+            writeln!(out, "spectrum: {source}")?;
+            writeln!(
+                out,
+                "{:>8}  {:>12}  {:>12}  {:>8}",
+                "band Hz", "|T| base", "|T| isolated", "TR"
+            )?;
+            for b in &r.bands {
+                writeln!(
+                    out,
+                    "{:>8}  {:>12.6}  {:>12.6}  {:>8.4}",
+                    b.centre,
+                    b.base,
+                    b.isolated,
+                    b.isolated / b.base
+                )?;
+            }
+            let mark = |ok: bool| if ok { "meets" } else { "fails" };
+            writeln!(
+                out,
+                "TR_M (25-200 Hz)   = {:.4}  {} TR_M <= {TR_M_MAX}",
+                r.tr_m,
+                mark(r.tr_m <= TR_M_MAX)
+            )?;
+            writeln!(
+                out,
+                "TR_H (200-1250 Hz) = {:.4}  {} TR_H <= {TR_H_MAX}",
+                r.tr_h,
+                mark(r.tr_h <= TR_H_MAX)
+            )?;
+            writeln!(
+                out,
+                "anti-vibration by these criteria: {}",
+                if r.passes() { "yes" } else { "no" }
+            )?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,129 @@
+//! `havoc sensitivity FILE --objective rms:OUTPUT:F1:F2 [--at F1,...]`: the
+//! parameters ranked by their normalised effect on a band RMS, from analytic
+//! derivatives; with `--at`, d|T|/dp of every parameter at each frequency.
+
+use std::io::Write;
+
+use havoc::sensitivity::{self, SymbolicDerivatives};
+use havoc::sweep::Grid;
+use havoc::tuning::{self, Kind};
+use serde_json::json;
+
+use crate::common::{fail, load, parse_list, Failure, ModelArgs};
+
+/// Output formats.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Format {
+    /// A readable ranking (or CSV with `--at`).
+    #[default]
+    Text,
+    /// One JSON object.
+    Json,
+}
+
+/// Arguments of `havoc sensitivity`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// The band RMS ranked against: `rms:OUTPUT:F1:F2` (Hz).
+    #[arg(long)]
+    objective: String,
+    /// Instead: d|OUTPUT|/dp of every parameter at these frequencies (Hz), as CSV.
+    #[arg(long, value_name = "F1,F2,...")]
+    at: Option<String>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
+}
+
+/// Runs `havoc sensitivity`.
+pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
+    let l = load(&args.model, err)?;
+    let obj = tuning::parse_objective(&args.objective, &l.model)
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    if obj.kind != Kind::Rms {
+        return fail(format!(
+            "--objective {}: sensitivity ranks a band RMS; use rms:OUTPUT:F1:F2",
+            args.objective
+        ));
+    }
+    let sd = SymbolicDerivatives::all(&l.eqs);
+    let names = l.model.param_names();
+    if let Some(list) = &args.at {
+        let freqs = parse_list(list, "--at")?;
+        writeln!(
+            out,
+            "freq_hz,{}",
+            names
+                .iter()
+                .map(|n| format!("d|T|/d{n}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        )?;
+        for f in freqs {
+            let s = sensitivity::at(&l.eqs, &sd, &l.values, 2.0 * std::f64::consts::PI * f)
+                .ok_or_else(|| Failure(format!("error: singular at {f} Hz")))?;
+            let d = s.d_magnitude(obj.output);
+            writeln!(
+                out,
+                "{f},{}",
+                d.iter().map(f64::to_string).collect::<Vec<_>>().join(",")
+            )?;
+        }
+        return Ok(());
+    }
+    let freqs = Grid::Range {
+        a: obj.f1,
+        b: obj.f2,
+        points: 1000,
+        log: false,
+    }
+    .freqs();
+    let (rms, grad) = sensitivity::rms_gradient(&l.eqs, &sd, &l.values, obj.output, &freqs)
+        .ok_or_else(|| Failure("error: the response is singular in the band".into()))?;
+    // Normalised effect (elasticity): (p / R) dR/dp, the % change of R per % of p.
+    let mut rows: Vec<(usize, f64, f64)> = grad
+        .iter()
+        .enumerate()
+        .map(|(i, g)| (i, *g, g * l.values[i] / rms))
+        .collect();
+    rows.sort_by(|a, b| b.2.abs().total_cmp(&a.2.abs()));
+    let out_name = &l.model.outputs[obj.output].name;
+    match args.format {
+        Format::Json => {
+            let list: Vec<_> = rows.iter().map(|(i, g, e)| json!({"param": names[*i], "value": l.values[*i], "d_rms": g, "elasticity": e})).collect();
+            writeln!(
+                out,
+                "{}",
+                serde_json::to_string_pretty(
+                    &json!({"objective": args.objective, "rms": rms, "ranking": list})
+                )
+                .unwrap_or_default()
+            )?;
+        }
+        Format::Text => {
+            writeln!(
+                out,
+                "RMS of |{out_name}| over {}-{} Hz = {rms:.6}",
+                obj.f1, obj.f2
+            )?;
+            writeln!(
+                out,
+                "{:>4}  {:<10}  {:>12}  {:>14}",
+                "rank", "param", "elasticity", "dRMS/dp (SI)"
+            )?;
+            for (k, (i, g, e)) in rows.iter().enumerate() {
+                writeln!(
+                    out,
+                    "{:>4}  {:<10}  {:>12.6}  {:>14.6e}",
+                    k + 1,
+                    names[*i],
+                    e,
+                    g
+                )?;
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,211 @@
+//! ISO 5349-1 daily exposure A(8) and the EU action and limit values
+//! (Directive 2002/44/EC), and the Wh-weighted acceleration of spectra and
+//! sampled signals.
+
+use havoc_core::wh;
+
+/// Hand-arm exposure action value, A(8) in m/s².
+pub const ACTION_VALUE: f64 = 2.5;
+/// Hand-arm exposure limit value, A(8) in m/s².
+pub const LIMIT_VALUE: f64 = 5.0;
+
+/// A task: vibration total value a_hv (m/s²) for a duration (hours).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Task {
+    /// Vibration total value a_hv (m/s²).
+    pub a_hv: f64,
+    /// Daily duration (h).
+    pub hours: f64,
+}
+
+/// Parses a duration with its unit: `2h`, `90min`, `45 s`, `1.5 h`.
+pub fn parse_duration(text: &str) -> Result<f64, String> {
+    let t = text.trim();
+    let split = t
+        .find(|c: char| c.is_ascii_alphabetic())
+        .ok_or_else(|| format!("duration `{text}` needs a unit: h, min or s"))?;
+    let (num, unit) = t.split_at(split);
+    let v: f64 = num
+        .trim()
+        .parse()
+        .map_err(|_| format!("duration `{text}`: `{}` is not a number", num.trim()))?;
+    let hours = match unit.trim() {
+        "h" => v,
+        "min" => v / 60.0,
+        "s" => v / 3600.0,
+        other => {
+            return Err(format!(
+                "duration `{text}`: unknown unit `{other}` (use h, min or s)"
+            ))
+        }
+    };
+    if !(hours.is_finite() && hours > 0.0) {
+        return Err(format!("duration `{text}` must be positive and finite"));
+    }
+    Ok(hours)
+}
+
+/// Parses a task `A:DURATION` (`5:2h`, `3.5:90min`).
+pub fn parse_task(text: &str) -> Result<Task, String> {
+    let (a, d) = text
+        .split_once(':')
+        .ok_or_else(|| format!("--task {text}: expected A:DURATION, as in 5:2h"))?;
+    let a_hv: f64 = a
+        .trim()
+        .trim_end_matches("m/s^2")
+        .trim()
+        .parse()
+        .map_err(|_| format!("--task {text}: `{a}` is not a vibration value in m/s^2"))?;
+    if !(a_hv.is_finite() && a_hv >= 0.0) {
+        return Err(format!(
+            "--task {text}: the vibration value must be finite and not negative"
+        ));
+    }
+    let hours = parse_duration(d).map_err(|e| format!("--task {text}: {e}"))?;
+    Ok(Task { a_hv, hours })
+}
+
+/// A(8) = sqrt(Σ a_hv,i² T_i / 8 h).
+pub fn a8(tasks: &[Task]) -> f64 {
+    (tasks.iter().map(|t| t.a_hv * t.a_hv * t.hours).sum::<f64>() / 8.0).sqrt()
+}
+
+/// Hours of exposure to reach A(8) = `value` at the tasks' energy-average
+/// magnitude (T = 8 h · (V / a)²); infinite for no vibration.
+pub fn hours_to(tasks: &[Task], value: f64) -> f64 {
+    let hours: f64 = tasks.iter().map(|t| t.hours).sum();
+    let energy: f64 = tasks.iter().map(|t| t.a_hv * t.a_hv * t.hours).sum();
+    if energy == 0.0 {
+        return f64::INFINITY;
+    }
+    let a = (energy / hours).sqrt();
+    8.0 * (value / a).powi(2)
+}
+
+/// Wh-weighted acceleration of a band spectrum: sqrt(Σ (Wh(f_i) · T_i · a_i)²),
+/// with `transmission` the ratio at each band (1 for the handle itself).
+pub fn weighted_spectrum(freqs: &[f64], accel: &[f64], transmission: impl Fn(f64) -> f64) -> f64 {
+    freqs
+        .iter()
+        .zip(accel)
+        .map(|(&f, &a)| (wh::factor(f) * transmission(f) * a).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// One second-order section, run as direct form II transposed.
+#[derive(Clone, Copy, Debug)]
+struct Biquad {
+    b: [f64; 3],
+    a: [f64; 2],
+}
+
+impl Biquad {
+    /// Bilinear transform of (b2 s² + b1 s + b0)/(s² + a1 s + a0), prewarped at ω_p.
+    fn bilinear(b2: f64, b1: f64, b0: f64, a1: f64, a0: f64, wp: f64, fs: f64) -> Biquad {
+        let k = wp / (wp / (2.0 * fs)).tan();
+        let d = k * k + a1 * k + a0;
+        Biquad {
+            b: [
+                (b2 * k * k + b1 * k + b0) / d,
+                2.0 * (b0 - b2 * k * k) / d,
+                (b2 * k * k - b1 * k + b0) / d,
+            ],
+            a: [2.0 * (a0 - k * k) / d, (k * k - a1 * k + a0) / d],
+        }
+    }
+
+    fn run(&self, x: &[f64]) -> Vec<f64> {
+        let (mut s1, mut s2) = (0.0, 0.0);
+        x.iter()
+            .map(|&v| {
+                let y = self.b[0] * v + s1;
+                s1 = self.b[1] * v - self.a[0] * y + s2;
+                s2 = self.b[2] * v - self.a[1] * y;
+                y
+            })
+            .collect()
+    }
+}
+
+/// Filters a signal sampled at `fs` Hz by the digital Wh: the analogue
+/// sections (high-pass, low-pass, weighting) each by the bilinear transform
+/// prewarped at its own corner. Needs fs above twice the upper corner.
+pub fn wh_filter(signal: &[f64], fs: f64) -> Result<Vec<f64>, String> {
+    let tau = 2.0 * std::f64::consts::PI;
+    if !(fs > 2.0 * wh::F2) {
+        return Err(format!(
+            "the sampling rate {fs} Hz is too low for Wh: it must be above {:.0} Hz",
+            2.0 * wh::F2
+        ));
+    }
+    let (w1, w2, w4) = (tau * wh::F1, tau * wh::F2, tau * wh::F3);
+    let hp = Biquad::bilinear(1.0, 0.0, 0.0, w1 / wh::Q1, w1 * w1, w1, fs);
+    let lp = Biquad::bilinear(0.0, 0.0, w2 * w2, w2 / wh::Q1, w2 * w2, w2, fs);
+    // (s + ω3) ω4² / (ω3 (s² + ω4/Q4 s + ω4²)), ω3 = ω4.
+    let wt = Biquad::bilinear(0.0, w4 * w4 / w4, w4 * w4, w4 / wh::Q4, w4 * w4, w4, fs);
+    Ok(wt.run(&lp.run(&hp.run(signal))))
+}
+
+/// Root mean square of a signal.
+pub fn rms(x: &[f64]) -> f64 {
+    (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a8_worked_examples() {
+        // One task of 5 m/s² for 2 h: A(8) = 5 sqrt(2/8) = 2.5 m/s², the action value.
+        let t = [Task {
+            a_hv: 5.0,
+            hours: 2.0,
+        }];
+        assert!((a8(&t) - 2.5).abs() < 1e-15);
+        assert!((hours_to(&t, ACTION_VALUE) - 2.0).abs() < 1e-12);
+        assert!((hours_to(&t, LIMIT_VALUE) - 8.0).abs() < 1e-12);
+        // Several tasks by energy: 3.5 m/s² for 1.5 h and 8 m/s² for 0.5 h.
+        let t = [
+            Task {
+                a_hv: 3.5,
+                hours: 1.5,
+            },
+            Task {
+                a_hv: 8.0,
+                hours: 0.5,
+            },
+        ];
+        let want = ((3.5f64 * 3.5 * 1.5 + 64.0 * 0.5) / 8.0).sqrt();
+        assert!((a8(&t) - want).abs() < 1e-15);
+    }
+
+    #[test]
+    fn durations_need_units() {
+        assert_eq!(parse_duration("90min").unwrap(), 1.5);
+        assert_eq!(parse_duration("2h").unwrap(), 2.0);
+        assert!(parse_duration("2").is_err());
+        assert!(parse_duration("-1h").is_err());
+        assert!(parse_task("5").is_err());
+    }
+
+    #[test]
+    fn the_digital_filter_follows_the_analogue_one() {
+        let fs = 20_000.0;
+        for f in [8.0, 16.0, 31.5, 63.0, 125.0, 250.0, 500.0] {
+            let n = (fs * 4.0) as usize;
+            let x: Vec<f64> = (0..n)
+                .map(|i| (2.0 * std::f64::consts::PI * f * i as f64 / fs).sin())
+                .collect();
+            let y = wh_filter(&x, fs).unwrap();
+            // Skip the start-up transient; a sine's r.m.s. is 1/sqrt 2.
+            let ratio = rms(&y[n / 2..]) * std::f64::consts::SQRT_2;
+            let want = wh::factor(f);
+            assert!(
+                (ratio - want).abs() < 0.01 * want,
+                "{f} Hz: {ratio} vs {want}"
+            );
+        }
+    }
+}

@@ -1,0 +1,293 @@
+//! Exposure and design tools: Wh, A(8), sensitivities, the isolator assessment.
+
+use havoc::sensitivity::{self, SymbolicDerivatives};
+use havoc::Solver;
+use havoc_tests::{havoc, load, model_path};
+
+/// STANDARDS.md's published Wh factors at the nominal band centres.
+const PUBLISHED: [(f64, f64); 24] = [
+    (6.3, 0.727),
+    (8.0, 0.873),
+    (10.0, 0.951),
+    (12.5, 0.958),
+    (16.0, 0.896),
+    (20.0, 0.782),
+    (25.0, 0.647),
+    (31.5, 0.519),
+    (40.0, 0.411),
+    (50.0, 0.324),
+    (63.0, 0.256),
+    (80.0, 0.202),
+    (100.0, 0.160),
+    (125.0, 0.127),
+    (160.0, 0.101),
+    (200.0, 0.0799),
+    (250.0, 0.0634),
+    (315.0, 0.0503),
+    (400.0, 0.0398),
+    (500.0, 0.0314),
+    (630.0, 0.0245),
+    (800.0, 0.0186),
+    (1000.0, 0.0135),
+    (1250.0, 0.00894),
+];
+
+#[test]
+fn weighting_bands_match_the_published_factors_within_2_percent() {
+    let run = havoc(&["weighting", "--bands"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let rows: Vec<(f64, f64)> = run
+        .stdout
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let (f, w) = l.split_once(',').unwrap();
+            (f.parse().unwrap(), w.parse().unwrap())
+        })
+        .collect();
+    assert_eq!(rows.len(), 24);
+    for ((f, wh), (nominal, published)) in rows.iter().zip(PUBLISHED) {
+        assert!((f / nominal - 1.0).abs() < 0.03, "{f} vs {nominal}");
+        assert!(
+            (wh - published).abs() / published < 0.02,
+            "{nominal} Hz: {wh} vs {published}"
+        );
+    }
+    let at = havoc(&[
+        "weighting",
+        "--at",
+        "15.915494309189533",
+        "--format",
+        "json",
+    ]);
+    let doc: serde_json::Value = serde_json::from_str(&at.stdout).unwrap();
+    // At f4 the weighting stage alone is |Q4 (1 - j)| = 0.64 sqrt 2; band limiting lowers it slightly.
+    let w = doc[0]["wh"].as_f64().unwrap();
+    assert!(
+        w < 0.64 * 2f64.sqrt() && w > 0.98 * 0.64 * 2f64.sqrt(),
+        "{w}"
+    );
+}
+
+#[test]
+fn a8_worked_examples() {
+    let run = havoc(&["exposure", "--task", "5:2h", "--format", "json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let d: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    assert!((d["a8"].as_f64().unwrap() - 2.5).abs() < 1e-12);
+    assert_eq!(d["exceeds_action"], true);
+    assert_eq!(d["exceeds_limit"], false);
+    assert!((d["hours_to_action"].as_f64().unwrap() - 2.0).abs() < 1e-12);
+    assert!((d["hours_to_limit"].as_f64().unwrap() - 8.0).abs() < 1e-12);
+    // Several tasks combine by energy: 3.5 m/s² for 90 min, 8 m/s² for 30 min, 2 m/s² for 4 h.
+    let run = havoc(&[
+        "exposure",
+        "--task",
+        "3.5:90min",
+        "--task",
+        "8:30min",
+        "--task",
+        "2:4h",
+        "--format",
+        "json",
+    ]);
+    let d: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let want = ((3.5f64.powi(2) * 1.5 + 64.0 * 0.5 + 4.0 * 4.0) / 8.0).sqrt();
+    assert!((d["a8"].as_f64().unwrap() - want).abs() < 1e-12);
+    for (args, msg) in [
+        (vec!["--task", "5:2"], "needs a unit"),
+        (vec!["--task", "x:2h"], "not a vibration value"),
+        (vec![], "at least one --task"),
+    ] {
+        let mut a = vec!["exposure"];
+        a.extend(args);
+        let run = havoc(&a);
+        assert_eq!(run.code, 2);
+        assert!(run.stderr.contains(msg), "{}", run.stderr);
+    }
+}
+
+#[test]
+fn sensitivities_equal_central_finite_differences_for_every_parameter() {
+    let model = load(&model_path("hand8_isolator_dva"));
+    let eqs = havoc_model::derive(&model);
+    let mut values = model.defaults();
+    values[model.param_index("beta").unwrap()] = 135f64.to_radians();
+    let sd = SymbolicDerivatives::all(&eqs);
+    let freqs = [
+        1.5, 3.0, 5.0, 8.0, 12.0, 20.0, 35.0, 60.0, 120.0, 250.0, 400.0,
+    ];
+    for (k, &f) in freqs.iter().enumerate() {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let s = sensitivity::at(&eqs, &sd, &values, w).unwrap();
+        let output = k % 3; // HTW, HTF, HTU in turn
+        let analytic = s.d_magnitude(output);
+        for (p, param) in model.params.iter().enumerate() {
+            let x = values[p];
+            let h = if x == 0.0 { 1e-6 } else { 1e-5 * x.abs() };
+            let mag = |v: f64| {
+                let mut vals = values.clone();
+                vals[p] = v;
+                Solver::new(&eqs, &vals).response(w).unwrap().outputs[output].norm()
+            };
+            // Fourth-order central difference: truncation error far below 1e-6.
+            let fd = (-mag(x + 2.0 * h) + 8.0 * mag(x + h) - 8.0 * mag(x - h) + mag(x - 2.0 * h))
+                / (12.0 * h);
+            let scale = s.outputs[output].norm() / x.abs().max(1e-12);
+            let err = (analytic[p] - fd).abs();
+            assert!(
+                err <= 1e-6 * analytic[p].abs() || err <= 1e-9 * scale,
+                "f={f} output {output} d/d{}: analytic {} vs fd {fd}",
+                param.name,
+                analytic[p]
+            );
+        }
+    }
+}
+
+#[test]
+fn sensitivity_ranking_is_consistent_with_perturbation() {
+    let path = model_path("hand8_isolator_dva");
+    let run = havoc(&[
+        "sensitivity",
+        path.to_str().unwrap(),
+        "--objective",
+        "rms:HTW:1:100",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let d: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let top = &d["ranking"][0];
+    let (name, elasticity) = (
+        top["param"].as_str().unwrap(),
+        top["elasticity"].as_f64().unwrap(),
+    );
+    // 1 % more of the top parameter moves the RMS by about its elasticity in %.
+    let model = load(&path);
+    let eqs = havoc_model::derive(&model);
+    let rms_at = |scale: f64| {
+        let mut v = model.defaults();
+        let i = model.param_index(name).unwrap();
+        v[i] *= scale;
+        let mut s = Solver::new(&eqs, &v);
+        let freqs = havoc::sweep::Grid::Range {
+            a: 1.0,
+            b: 100.0,
+            points: 1000,
+            log: false,
+        }
+        .freqs();
+        let mags: Vec<f64> = freqs
+            .iter()
+            .map(|f| s.response(2.0 * std::f64::consts::PI * f).unwrap().outputs[0].norm())
+            .collect();
+        havoc::sweep::band_rms(&freqs, &mags)
+    };
+    let fd = (rms_at(1.0001) - rms_at(0.9999)) / (0.0002 * rms_at(1.0));
+    assert!(
+        (fd - elasticity).abs() < 1e-5 * elasticity.abs().max(1.0),
+        "{fd} vs {elasticity}"
+    );
+}
+
+#[test]
+fn isolator_assessment_matches_an_independent_computation() {
+    let (base, iso) = (model_path("hand8"), model_path("hand8_isolator"));
+    let run = havoc(&[
+        "isolator",
+        base.to_str().unwrap(),
+        iso.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let d: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    assert!(d["spectrum"].as_str().unwrap().starts_with("flat"));
+    // Here: band energies of |HTW| by Simpson's rule on the exact band edges,
+    // flat handle spectrum, TR = sqrt(Σ iso² / Σ base²) over each range.
+    let energy = |path: &std::path::Path, nominal: f64| {
+        let m = load(path);
+        let eqs = havoc_model::derive(&m);
+        let o = m.outputs.iter().position(|x| x.name == "HTW").unwrap();
+        let mut s = Solver::new(&eqs, &m.defaults());
+        let fc = 10f64.powf((10.0 * nominal.log10()).round() / 10.0);
+        let (lo, hi) = (fc / 2f64.powf(1.0 / 6.0), fc * 2f64.powf(1.0 / 6.0));
+        let n = 400;
+        let h = (hi - lo) / n as f64;
+        let mut sum = 0.0;
+        for i in 0..=n {
+            let f = lo + i as f64 * h;
+            let w = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            sum += w * s.response(2.0 * std::f64::consts::PI * f).unwrap().outputs[o].norm_sqr();
+        }
+        sum * h / 3.0 / (hi - lo)
+    };
+    let bands = [
+        25.0, 31.5, 40.0, 50.0, 63.0, 80.0, 100.0, 125.0, 160.0, 200.0, 250.0, 315.0, 400.0, 500.0,
+        630.0, 800.0, 1000.0, 1250.0,
+    ];
+    let tr = |lo: f64, hi: f64| {
+        let sel: Vec<f64> = bands
+            .iter()
+            .copied()
+            .filter(|b| *b >= lo && *b <= hi)
+            .collect();
+        let num: f64 = sel.iter().map(|b| energy(&iso, *b)).sum();
+        let den: f64 = sel.iter().map(|b| energy(&base, *b)).sum();
+        (num / den).sqrt()
+    };
+    let (tr_m, tr_h) = (tr(25.0, 200.0), tr(200.0, 1250.0));
+    assert!(
+        (d["tr_m"].as_f64().unwrap() - tr_m).abs() < 1e-4 * tr_m,
+        "{} vs {tr_m}",
+        d["tr_m"]
+    );
+    assert!(
+        (d["tr_h"].as_f64().unwrap() - tr_h).abs() < 1e-4 * tr_h,
+        "{} vs {tr_h}",
+        d["tr_h"]
+    );
+    assert_eq!(d["passes"], tr_m <= 0.9 && tr_h <= 0.6);
+}
+
+#[test]
+fn a_spectrum_carried_to_the_wrist() {
+    let dir = std::env::temp_dir().join(format!("havoc-exp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("spectrum.csv");
+    std::fs::write(&spec, "freq_hz,accel_ms2\n31.5,2\n63,4\n125,3\n").unwrap();
+    let model = model_path("hand8");
+    let run = havoc(&[
+        "exposure",
+        "--spectrum",
+        spec.to_str().unwrap(),
+        "--model",
+        model.to_str().unwrap(),
+        "--at-output",
+        "HTW",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let d: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let m = load(&model);
+    let eqs = havoc_model::derive(&m);
+    let mut s = Solver::new(&eqs, &m.defaults());
+    let mut handle = 0.0;
+    let mut wrist = 0.0;
+    for (f, a) in [(31.5, 2.0), (63.0, 4.0), (125.0, 3.0)] {
+        let w = havoc_core::wh::factor(f);
+        let t = s.response(2.0 * std::f64::consts::PI * f).unwrap().outputs[0].norm();
+        handle += (w * a) * (w * a);
+        wrist += (w * t * a) * (w * t * a);
+    }
+    assert!((d["spectrum"]["a_hw_handle"].as_f64().unwrap() - handle.sqrt()).abs() < 1e-12);
+    assert!((d["spectrum"]["a_hw_output"].as_f64().unwrap() - wrist.sqrt()).abs() < 1e-12);
+}
