@@ -291,3 +291,111 @@ fn a_spectrum_carried_to_the_wrist() {
     assert!((d["spectrum"]["a_hw_handle"].as_f64().unwrap() - handle.sqrt()).abs() < 1e-12);
     assert!((d["spectrum"]["a_hw_output"].as_f64().unwrap() - wrist.sqrt()).abs() < 1e-12);
 }
+
+#[test]
+fn montecarlo_with_zero_spread_is_the_deterministic_result_exactly() {
+    let path = model_path("hand8");
+    let p = path.to_str().unwrap();
+    let mc = havoc(&[
+        "montecarlo",
+        p,
+        "--vary",
+        "Kw=normal:5000N/m:0%",
+        "--vary",
+        "mu=uniform:2.1kg:2.1kg",
+        "--at",
+        "2,8,30,120",
+        "--samples",
+        "50",
+        "--json",
+        "--rms",
+        "1:10",
+    ]);
+    assert_eq!(mc.code, 0, "{}", mc.stderr);
+    let d: serde_json::Value = serde_json::from_str(&mc.stdout).unwrap();
+    let sweep = havoc(&["sweep", p, "--at", "2,8,30,120", "--outputs", "HTW,HTF,HTU"]);
+    for (i, line) in sweep.stdout.lines().skip(1).enumerate() {
+        let cols: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        for (k, name) in ["HTW", "HTF", "HTU"].iter().enumerate() {
+            for pct in ["p5", "p50", "p95"] {
+                assert_eq!(
+                    d["magnitude"][name][pct][i].as_f64().unwrap(),
+                    cols[1 + 2 * k],
+                    "{name} {pct} at row {i}"
+                );
+            }
+        }
+    }
+    // The band RMS too, against the interpreter with the same grid.
+    let m = load(&path);
+    let eqs = havoc_model::derive(&m);
+    let mut s = Solver::new(&eqs, &m.defaults());
+    let rms = havoc::sweep::output_rms(&mut s, 1.0, 10.0, 0.05).unwrap();
+    for pct in ["p5", "p50", "p95"] {
+        assert_eq!(d["rms"]["HTW"][pct].as_f64().unwrap(), rms[0]);
+    }
+}
+
+#[test]
+fn montecarlo_is_reproducible_bit_for_bit_on_one_and_two_threads() {
+    let path = model_path("hand8_isolator_dva");
+    let p = path.to_str().unwrap();
+    let run = |jobs: &str, seed: &str| {
+        let r = havoc(&[
+            "montecarlo",
+            p,
+            "--vary",
+            "Kw=normal:5e3N/m:15%",
+            "--vary",
+            "mi=uniform:0.08kg:0.16kg",
+            "--freq",
+            "1:200",
+            "--points",
+            "40",
+            "--samples",
+            "300",
+            "--seed",
+            seed,
+            "--jobs",
+            jobs,
+            "--rms",
+            "1:20",
+            "--json",
+        ]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        r.stdout
+    };
+    let (one, two) = (run("1", "7"), run("2", "7"));
+    assert_eq!(one, two);
+    assert_ne!(one, run("2", "8"), "another seed gives other draws");
+    let d: serde_json::Value = serde_json::from_str(&one).unwrap();
+    // With spread, the bands are ordered and open.
+    let (lo, mid, hi) = (
+        d["rms"]["HTW"]["p5"].as_f64().unwrap(),
+        d["rms"]["HTW"]["p50"].as_f64().unwrap(),
+        d["rms"]["HTW"]["p95"].as_f64().unwrap(),
+    );
+    assert!(lo < mid && mid < hi, "{lo} {mid} {hi}");
+}
+
+#[test]
+fn montecarlo_rejects_bad_distributions() {
+    let path = model_path("hand8");
+    for (vary, msg) in [
+        ("Kw=normal:5e3N/m", "expected normal:MEAN:SD"),
+        ("Kw=uniform:6kN/m:5kN/m", "reversed"),
+        ("Kx=normal:1N/m:1%", "no parameter `Kx`"),
+        ("Kw=normal:5e3kg:1%", "wrong unit"),
+    ] {
+        let r = havoc(&[
+            "montecarlo",
+            path.to_str().unwrap(),
+            "--vary",
+            vary,
+            "--at",
+            "10",
+        ]);
+        assert_eq!(r.code, 2, "{vary}");
+        assert!(r.stderr.contains(msg), "{vary}: {}", r.stderr);
+    }
+}

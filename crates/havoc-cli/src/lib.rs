@@ -43,6 +43,8 @@ enum Command {
     Isolator(commands::isolator::Args),
     /// Parameters ranked by their effect on a band RMS (analytic derivatives).
     Sensitivity(commands::sensitivity::Args),
+    /// Population uncertainty: Monte-Carlo percentile bands of |T| and band RMS.
+    Montecarlo(commands::montecarlo::Args),
     /// Tune a dynamic vibration absorber: Den Hartog's start, then a gradient search.
     #[command(name = "tune-dva")]
     TuneDva(commands::tune::Args),
@@ -76,6 +78,7 @@ pub fn run(args: &[String], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         Command::Exposure(a) => commands::exposure::run(&a, out, err),
         Command::Isolator(a) => commands::isolator::run(&a, out, err),
         Command::Sensitivity(a) => commands::sensitivity::run(&a, out, err),
+        Command::Montecarlo(a) => commands::montecarlo::run(&a, out, err),
         Command::TuneDva(a) => commands::tune::run(&a, out, err),
         Command::Simulate(a) => commands::simulate::run(&a, out, err),
     };

@@ -48,4 +48,4 @@ pub use diag::{Diagnostic, Severity, Sources};
 pub use loader::{load_model, Loader};
 pub use model::Model;
 pub use parse::parse_value_str;
-pub use settings::{apply_settings, parse_setting};
+pub use settings::{apply_settings, parse_quantity, parse_setting};

@@ -36,25 +36,7 @@ pub fn parse_setting(model: &Model, arg: &str) -> Result<(usize, f64), String> {
     if value.is_empty() {
         return Err(format!("--set {arg}: no value given for `{name}`"));
     }
-    let lowered = parse_value_str(value).map_err(|d| format!("--set {arg}: {}", d.message))?;
-    let constants = Lowerer {
-        params: &[],
-        allow_params: false,
-    };
-    let what = format!("the value of `{name}`");
-    let expr = constants
-        .lower_as(&lowered, p.kind.dim, &what)
-        .map_err(|d| {
-            let mut msg = format!("--set {arg}: {}", d.message);
-            if let Some(h) = d.help {
-                msg.push_str(&format!(" ({h})"));
-            }
-            msg
-        })?;
-    let v = expr.as_const().unwrap_or(f64::NAN);
-    if !v.is_finite() {
-        return Err(format!("--set {arg}: the value must be a finite number"));
-    }
+    let v = parse_quantity(model, index, value).map_err(|e| format!("--set {arg}: {e}"))?;
     if p.kind.non_negative() && v < 0.0 {
         return Err(format!(
             "--set {arg}: a {} cannot be negative",
@@ -72,6 +54,32 @@ pub fn parse_setting(model: &Model, arg: &str) -> Result<(usize, f64), String> {
         }
     }
     Ok((index, v))
+}
+
+/// Parses a constant value with its unit as a quantity of parameter `index`'s
+/// kind (SI); no range check.
+pub fn parse_quantity(model: &Model, index: usize, value: &str) -> Result<f64, String> {
+    let p = &model.params[index];
+    let lowered = parse_value_str(value).map_err(|d| d.message)?;
+    let constants = Lowerer {
+        params: &[],
+        allow_params: false,
+    };
+    let what = format!("the value of `{}`", p.name);
+    let expr = constants
+        .lower_as(&lowered, p.kind.dim, &what)
+        .map_err(|d| {
+            let mut msg = d.message;
+            if let Some(h) = d.help {
+                msg.push_str(&format!(" ({h})"));
+            }
+            msg
+        })?;
+    let v = expr.as_const().unwrap_or(f64::NAN);
+    if !v.is_finite() {
+        return Err("the value must be a finite number".to_string());
+    }
+    Ok(v)
 }
 
 /// The model's defaults with the settings applied, then checked as a whole

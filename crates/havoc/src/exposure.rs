@@ -133,7 +133,7 @@ impl Biquad {
 /// prewarped at its own corner. Needs fs above twice the upper corner.
 pub fn wh_filter(signal: &[f64], fs: f64) -> Result<Vec<f64>, String> {
     let tau = 2.0 * std::f64::consts::PI;
-    if !(fs > 2.0 * wh::F2) {
+    if fs.is_nan() || fs <= 2.0 * wh::F2 {
         return Err(format!(
             "the sampling rate {fs} Hz is too low for Wh: it must be above {:.0} Hz",
             2.0 * wh::F2

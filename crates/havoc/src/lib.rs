@@ -9,6 +9,7 @@
 pub mod exposure;
 pub mod isolator;
 pub mod modal;
+pub mod montecarlo;
 /// The elimination plan (shared with the code generator).
 pub use havoc_model::plan;
 pub mod plot;

@@ -374,12 +374,15 @@ fn smooth(
     Some((j, g))
 }
 
+/// An objective with its gradient, or None where the model is singular.
+type Smooth<'a> = dyn FnMut(&[f64]) -> Option<(f64, Vec<f64>)> + 'a;
+
 /// Minimises `f` over θ with BFGS and a backtracking line search; `upper`
 /// bounds some coordinates (projected). Returns the best θ.
 fn bfgs(
     mut theta: Vec<f64>,
     upper: &[Option<f64>],
-    f: &mut dyn FnMut(&[f64]) -> Option<(f64, Vec<f64>)>,
+    f: &mut Smooth<'_>,
     count: &mut usize,
 ) -> Vec<f64> {
     let n = theta.len();

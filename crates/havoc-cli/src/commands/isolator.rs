@@ -85,7 +85,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                         path.display()
                     ));
                 };
-                if !(a[k] >= 0.0) {
+                if a[k] < 0.0 {
                     return fail(format!(
                         "{}: the {c} Hz band's acceleration must not be negative",
                         path.display()

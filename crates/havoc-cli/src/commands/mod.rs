@@ -6,6 +6,7 @@ pub mod info;
 pub mod isolator;
 pub mod matrices;
 pub mod modes;
+pub mod montecarlo;
 pub mod reproduce;
 pub mod sensitivity;
 pub mod simulate;

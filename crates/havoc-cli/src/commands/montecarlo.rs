@@ -1,0 +1,283 @@
+//! `havoc montecarlo FILE --vary NAME=normal:MEAN:SD|uniform:LO:HI ... (--freq A:B | --at ...)`:
+//! percentile bands (5/50/95 %) of every output's |T| and of a band RMS.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use havoc::montecarlo::{self, Campaign, Dist, Varied};
+use havoc::plot::{Chart, Series, Style};
+use havoc::sweep::Grid;
+use indicatif::ProgressBar;
+use serde_json::json;
+
+use crate::common::{fail, load, parse_list, with_output, Failure, ModelArgs};
+
+/// Arguments of `havoc montecarlo`.
+#[derive(clap::Args, Debug)]
+#[command(group(clap::ArgGroup::new("grid").required(true).args(["freq", "at"])))]
+pub struct Args {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// A varied parameter: `Kw=normal:5e3N/m:10%` (mean, standard deviation as a value or % of the mean)
+    /// or `mu=uniform:1.8kg:2.4kg`.
+    #[arg(long = "vary", value_name = "NAME=DIST", required = true)]
+    vary: Vec<String>,
+    /// Number of samples.
+    #[arg(long, default_value_t = 1000)]
+    samples: usize,
+    /// Seed (the same seed gives the same result on any number of threads).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Frequency range `A:B` in Hz (log-spaced, `--points` of them).
+    #[arg(long, value_name = "A:B")]
+    freq: Option<String>,
+    /// Points of the range.
+    #[arg(long, default_value_t = 200, requires = "freq")]
+    points: usize,
+    /// Explicit frequencies in Hz.
+    #[arg(long, value_name = "F1,F2,...")]
+    at: Option<String>,
+    /// Also percentiles of the band RMS over `F1:F2` (0.05 Hz grid, or `F1:F2:STEP`).
+    #[arg(long, value_name = "F1:F2[:STEP]")]
+    rms: Option<String>,
+    /// Write the bands as CSV (`freq_hz,<OUT>_p5,<OUT>_p50,<OUT>_p95,...`) here.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Draw the bands (SVG and PNG) at this path, without extension.
+    #[arg(long, value_name = "PATH")]
+    figure: Option<PathBuf>,
+    /// Print JSON instead of a summary.
+    #[arg(long)]
+    json: bool,
+}
+
+fn parse_vary(model: &havoc_model::Model, spec: &str) -> Result<Varied, Failure> {
+    let bad = |m: String| Failure(format!("error: --vary {spec}: {m}"));
+    let (name, dist) = spec
+        .split_once('=')
+        .ok_or_else(|| bad("expected NAME=normal:MEAN:SD or NAME=uniform:LO:HI".into()))?;
+    let index = model.param_index(name.trim()).ok_or_else(|| {
+        bad(format!(
+            "model `{}` has no parameter `{}`",
+            model.name,
+            name.trim()
+        ))
+    })?;
+    if model.params[index].fixed {
+        return Err(bad(format!("`{name}` is fixed in the model")));
+    }
+    let parts: Vec<&str> = dist.split(':').collect();
+    let q = |text: &str| havoc_model::parse_quantity(model, index, text).map_err(&bad);
+    let dist = match parts.as_slice() {
+        ["normal", mean, sd] => {
+            let mean = q(mean)?;
+            let sd = match sd.trim().strip_suffix('%') {
+                Some(pct) => {
+                    pct.trim()
+                        .parse::<f64>()
+                        .map_err(|_| bad(format!("`{sd}` is not a percentage")))?
+                        / 100.0
+                        * mean.abs()
+                }
+                None => q(sd)?,
+            };
+            if !(sd >= 0.0 && sd.is_finite()) {
+                return Err(bad(
+                    "the standard deviation must be finite and not negative".into(),
+                ));
+            }
+            Dist::Normal { mean, sd }
+        }
+        ["uniform", lo, hi] => {
+            let (lo, hi) = (q(lo)?, q(hi)?);
+            if lo > hi {
+                return Err(bad("the range is reversed".into()));
+            }
+            Dist::Uniform { lo, hi }
+        }
+        _ => return Err(bad("expected normal:MEAN:SD or uniform:LO:HI".into())),
+    };
+    Ok(Varied {
+        param: index,
+        dist,
+        non_negative: model.params[index].kind.non_negative(),
+    })
+}
+
+/// Runs `havoc montecarlo`.
+pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
+    if args.samples == 0 || args.jobs == Some(0) {
+        return fail("--samples and --jobs must be at least 1");
+    }
+    let l = load(&args.model, err)?;
+    let varied: Vec<Varied> = args
+        .vary
+        .iter()
+        .map(|v| parse_vary(&l.model, v))
+        .collect::<Result<_, _>>()?;
+    let freqs = match (&args.freq, &args.at) {
+        (Some(spec), _) => {
+            let (a, b) = spec
+                .split_once(':')
+                .ok_or_else(|| Failure(format!("error: --freq {spec}: expected A:B in Hz")))?;
+            let (a, b) = (parse_list(a, "--freq")?[0], parse_list(b, "--freq")?[0]);
+            if !(a > 0.0 && b > a) || args.points < 2 {
+                return fail(format!(
+                    "--freq {spec}: needs 0 < A < B and at least 2 points"
+                ));
+            }
+            Grid::Range {
+                a,
+                b,
+                points: args.points,
+                log: true,
+            }
+            .freqs()
+        }
+        (None, Some(at)) => parse_list(at, "--at")?,
+        (None, None) => return fail("give --freq A:B or --at F1,..."),
+    };
+    let rms_band = match &args.rms {
+        None => None,
+        Some(spec) => {
+            let v = parse_list(&spec.replace(':', ","), "--rms")?;
+            match v.as_slice() {
+                [a, b] if *b > *a && *a >= 0.0 => Some((*a, *b, 0.05)),
+                [a, b, s] if *b > *a && *a >= 0.0 && *s > 0.0 => Some((*a, *b, *s)),
+                _ => {
+                    return fail(format!(
+                        "--rms {spec}: expected F1:F2 or F1:F2:STEP with 0 <= F1 < F2"
+                    ))
+                }
+            }
+        }
+    };
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(j) = args.jobs {
+        builder = builder.num_threads(j);
+    }
+    let pool = builder
+        .build()
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    let bar = ProgressBar::new(args.samples as u64);
+    let tick = || bar.inc(1);
+    let campaign = Campaign {
+        varied,
+        samples: args.samples,
+        seed: args.seed,
+        freqs,
+        rms_band,
+    };
+    let bands = pool
+        .install(|| montecarlo::run(&l.eqs, &l.values, &campaign, &tick))
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    bar.finish_and_clear();
+    let names: Vec<&str> = l.model.outputs.iter().map(|o| o.name.as_str()).collect();
+    if let Some(path) = &args.output {
+        with_output(Some(path), out, |w| {
+            let mut header = vec!["freq_hz".to_string()];
+            for n in &names {
+                for p in ["p5", "p50", "p95"] {
+                    header.push(format!("{n}_{p}"));
+                }
+            }
+            writeln!(w, "{}", header.join(","))?;
+            for (i, f) in bands.freqs.iter().enumerate() {
+                let mut row = vec![f.to_string()];
+                for o in 0..names.len() {
+                    for k in 0..3 {
+                        row.push(bands.magnitude[k][i][o].to_string());
+                    }
+                }
+                writeln!(w, "{}", row.join(","))?;
+            }
+            Ok(())
+        })?;
+    }
+    if let Some(fig) = &args.figure {
+        let mut series = Vec::new();
+        for (o, n) in names.iter().enumerate().take(3) {
+            for (k, label) in ["5 %", "50 %", "95 %"].iter().enumerate() {
+                series.push(Series {
+                    name: format!("{n} {label}"),
+                    points: bands
+                        .freqs
+                        .iter()
+                        .enumerate()
+                        .map(|(i, f)| (*f, bands.magnitude[k][i][o]))
+                        .collect(),
+                    style: Style::Line,
+                    color: o,
+                });
+            }
+        }
+        Chart {
+            title: format!(
+                "{}: population bands ({} samples)",
+                l.model.name, bands.samples
+            ),
+            x_label: "frequency (Hz)".into(),
+            y_label: "|T|".into(),
+            log_x: true,
+            log_y: true,
+            series,
+        }
+        .write(fig)
+        .map_err(|e| Failure(format!("error: {e}")))?;
+    }
+    let rms = bands.rms.as_ref().map(|r| {
+        names
+            .iter()
+            .enumerate()
+            .map(|(o, n)| {
+                (
+                    n.to_string(),
+                    json!({"p5": r[0][o], "p50": r[1][o], "p95": r[2][o]}),
+                )
+            })
+            .collect::<serde_json::Map<_, _>>()
+    });
+    if args.json {
+        let mags: serde_json::Map<String, serde_json::Value> = names
+            .iter()
+            .enumerate()
+            .map(|(o, n)| {
+                let col = |k: usize| {
+                    bands
+                        .freqs
+                        .iter()
+                        .enumerate()
+                        .map(|(i, _)| bands.magnitude[k][i][o])
+                        .collect::<Vec<_>>()
+                };
+                (
+                    n.to_string(),
+                    json!({"p5": col(0), "p50": col(1), "p95": col(2)}),
+                )
+            })
+            .collect();
+        writeln!(
+            out,
+            "{}",
+            json!({"samples": bands.samples, "seed": args.seed, "freq_hz": bands.freqs, "magnitude": mags, "rms": rms})
+        )?;
+    } else {
+        writeln!(out, "{} samples, seed {}", bands.samples, args.seed)?;
+        if let Some(r) = &bands.rms {
+            for (o, n) in names.iter().enumerate() {
+                writeln!(
+                    out,
+                    "  RMS |{n}|: 5 % {:.6}  50 % {:.6}  95 % {:.6}",
+                    r[0][o], r[1][o], r[2][o]
+                )?;
+            }
+        }
+        if let Some(p) = &args.output {
+            writeln!(out, "wrote {}", p.display())?;
+        }
+    }
+    Ok(())
+}
