@@ -4,5 +4,5 @@
 #[test]
 fn model_macro_errors_point_at_their_spans() {
     let t = trybuild::TestCases::new();
-    t.compile_fail("ui/*.rs");
+    t.compile_fail("tests/ui/*.rs");
 }
