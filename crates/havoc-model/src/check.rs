@@ -16,6 +16,9 @@ use crate::span::{Name, SrcSpan};
 use crate::suggest;
 use crate::units::{self, Dim};
 
+/// The most DOFs a model may have (the derivation builds dense (n+1)² tables).
+pub const MAX_DOFS: usize = 2000;
+
 /// Names that cannot be declared.
 const RESERVED: &[&str] = &["ground", "pi", "x", "y", "rot"];
 
@@ -152,6 +155,20 @@ pub fn check(lineage: &[(usize, &ast::ModelDecl)]) -> Result<Model, Vec<Diagnost
                 format!(
                     "model `{}` has no mass, node or body: nothing moves",
                     leaf.name.text
+                ),
+                leaf.name.span,
+            )
+            .in_file(file),
+        );
+    }
+    if cx.dofs.len() > MAX_DOFS {
+        let file = lineage.last().map_or(0, |l| l.0);
+        cx.errors.push(
+            Diagnostic::error(
+                format!(
+                    "model `{}` has {} DOFs; havoc's dense derivation handles at most {MAX_DOFS}",
+                    leaf.name.text,
+                    cx.dofs.len()
                 ),
                 leaf.name.span,
             )

@@ -224,7 +224,8 @@ fn char_range(text: &str, span: SrcSpan) -> std::ops::Range<usize> {
         }
         offset
     };
-    let lo = to_offset(span.start());
-    let hi = to_offset(span.end()).max(lo + 1);
+    let total = text.chars().count();
+    let lo = to_offset(span.start()).min(total);
+    let hi = to_offset(span.end()).max(lo + 1).min(total.max(lo));
     lo..hi
 }

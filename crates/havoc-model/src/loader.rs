@@ -35,7 +35,7 @@ impl Loader {
         if let Some(&f) = self.by_path.get(&key) {
             return Some(f);
         }
-        let text = match std::fs::read_to_string(path) {
+        let text = match read_model_file(path) {
             Ok(t) => t,
             Err(e) => {
                 self.diagnostics.push(Diagnostic::unlocated(format!(
@@ -199,6 +199,27 @@ impl Loader {
         }
         check::check(&chain)
     }
+}
+
+/// The largest model file read (a model is text; anything larger is a mistake).
+const MAX_FILE_BYTES: u64 = 16 << 20;
+
+/// Reads a model file: a regular file of bounded size, as UTF-8.
+fn read_model_file(path: &Path) -> std::io::Result<String> {
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file",
+        ));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("larger than {} MiB", MAX_FILE_BYTES >> 20),
+        ));
+    }
+    std::fs::read_to_string(path)
 }
 
 /// Loads a file and checks a model of it (its last model unless `name` is given).

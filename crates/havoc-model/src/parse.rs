@@ -671,8 +671,42 @@ fn parse_output(input: ParseStream) -> syn::Result<OutputDecl> {
     })
 }
 
+/// How deeply values may nest (parentheses, calls, signs) before the parser
+/// refuses, so that hostile input cannot exhaust the stack.
+const MAX_NESTING: usize = 64;
+
+thread_local! {
+    static NESTING: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// Counts one level of nesting for as long as it lives.
+struct Nested;
+
+impl Nested {
+    fn enter(input: ParseStream) -> syn::Result<Nested> {
+        let depth = NESTING.with(|n| {
+            n.set(n.get() + 1);
+            n.get()
+        });
+        if depth > MAX_NESTING {
+            NESTING.with(|n| n.set(n.get() - 1));
+            return Err(input.error(format!(
+                "this value nests more than {MAX_NESTING} levels deep"
+            )));
+        }
+        Ok(Nested)
+    }
+}
+
+impl Drop for Nested {
+    fn drop(&mut self) {
+        NESTING.with(|n| n.set(n.get().saturating_sub(1)));
+    }
+}
+
 /// Parses a value: sums of products of signed primaries.
 pub(crate) fn parse_value(input: ParseStream) -> syn::Result<Value> {
+    let _level = Nested::enter(input)?;
     let mut lhs = parse_product(input)?;
     loop {
         let op = if input.peek(Token![+]) {
@@ -717,6 +751,7 @@ fn parse_product(input: ParseStream) -> syn::Result<Value> {
 }
 
 fn parse_unary(input: ParseStream) -> syn::Result<Value> {
+    let _level = Nested::enter(input)?;
     if input.peek(Token![-]) {
         let minus = input.parse::<Token![-]>()?;
         let inner = parse_unary(input)?;

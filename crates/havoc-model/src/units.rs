@@ -40,11 +40,12 @@ impl Dim {
 
     /// The product of two quantities' dimensions.
     pub fn times(self, o: Dim) -> Dim {
+        // Saturating: absurd unit products must not overflow; they fail the dimension check instead.
         Dim::new(
-            self.mass + o.mass,
-            self.length + o.length,
-            self.time + o.time,
-            self.angle + o.angle,
+            self.mass.saturating_add(o.mass),
+            self.length.saturating_add(o.length),
+            self.time.saturating_add(o.time),
+            self.angle.saturating_add(o.angle),
         )
     }
 
@@ -56,10 +57,10 @@ impl Dim {
     /// The dimension raised to an integer power.
     pub fn powi(self, p: i8) -> Dim {
         Dim::new(
-            self.mass * p,
-            self.length * p,
-            self.time * p,
-            self.angle * p,
+            self.mass.saturating_mul(p),
+            self.length.saturating_mul(p),
+            self.time.saturating_mul(p),
+            self.angle.saturating_mul(p),
         )
     }
 

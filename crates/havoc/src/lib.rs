@@ -12,6 +12,7 @@ pub mod modal;
 pub mod montecarlo;
 /// The elimination plan (shared with the code generator).
 pub use havoc_model::plan;
+pub mod pipeline;
 pub mod plot;
 pub mod report;
 pub mod sensitivity;

@@ -126,21 +126,14 @@ impl Solver {
         self.n_outputs
     }
 
-    /// Solves Z(ω) x = kb + iω cb for the DOF responses, into `x`.
-    pub fn solve_dofs(&mut self, omega: f64, x: &mut [Complex64]) -> Result<(), SolveError> {
-        let freq_hz = omega / (2.0 * std::f64::consts::PI);
-        if !omega.is_finite() {
-            return Err(SolveError::NotFinite { freq_hz });
-        }
+    /// Factors Z(ω) = L D Lᵀ in place along the plan; false if a pivot was
+    /// not safe (the caller then solves densely).
+    fn factor(&mut self, omega: f64) -> bool {
         let n = self.n();
         let plan = &*self.plan;
         let w2 = omega * omega;
         for (s, a) in self.work.iter_mut().enumerate() {
             *a = Complex64::new(self.k[s] - w2 * self.m[s], omega * self.c[s]);
-        }
-        for k in 0..n {
-            let i = plan.order[k];
-            self.rhs[k] = Complex64::new(self.system.kb[i], omega * self.system.cb[i]);
         }
         // Each column's scale before elimination, for the pivot test the
         // generated code uses too.
@@ -151,12 +144,10 @@ impl Solver {
                 .sum::<f64>()
                 + self.work[plan.diag[k]].norm_sqr();
         }
-        let mut stable = true;
         for k in 0..n {
             let d = self.work[plan.diag[k]];
             if !havoc_core::pivot_ok(d, self.scale_sq[k]) {
-                stable = false;
-                break;
+                return false;
             }
             let inv = d.inv();
             // Updates use the unscaled column; scale it afterwards.
@@ -171,34 +162,134 @@ impl Solver {
                 self.work[s] *= inv;
             }
         }
-        if !stable {
+        true
+    }
+
+    /// Solves with the current factors, in place on a vector in the plan's order.
+    fn substitute(&self, y: &mut [Complex64]) {
+        let n = self.n();
+        let plan = &*self.plan;
+        // Forward: L y = b; diagonal; backward: Lᵀ z = y.
+        for k in 0..n {
+            let yk = y[k];
+            for &(i, s) in &plan.columns[k] {
+                y[i] -= self.work[s] * yk;
+            }
+        }
+        for k in 0..n {
+            y[k] /= self.work[plan.diag[k]];
+        }
+        for k in (0..n).rev() {
+            let mut acc = y[k];
+            for &(i, s) in &plan.columns[k] {
+                acc -= self.work[s] * y[i];
+            }
+            y[k] = acc;
+        }
+    }
+
+    /// Solves Z(ω) x = kb + iω cb for the DOF responses, into `x`.
+    pub fn solve_dofs(&mut self, omega: f64, x: &mut [Complex64]) -> Result<(), SolveError> {
+        let freq_hz = omega / (2.0 * std::f64::consts::PI);
+        if !omega.is_finite() {
+            return Err(SolveError::NotFinite { freq_hz });
+        }
+        if !self.factor(omega) {
             self.fallbacks += 1;
             return self.solve_dense(omega, x);
         }
-        // Forward: L y = b; diagonal; backward: Lᵀ z = y.
+        let n = self.n();
+        let mut y = std::mem::take(&mut self.rhs);
         for k in 0..n {
-            let yk = self.rhs[k];
-            for &(i, s) in &plan.columns[k] {
-                self.rhs[i] -= self.work[s] * yk;
-            }
+            let i = self.plan.order[k];
+            y[k] = Complex64::new(self.system.kb[i], omega * self.system.cb[i]);
         }
+        self.substitute(&mut y);
         for k in 0..n {
-            self.rhs[k] /= self.work[plan.diag[k]];
+            x[self.plan.order[k]] = y[k];
         }
-        for k in (0..n).rev() {
-            let mut acc = self.rhs[k];
-            for &(i, s) in &plan.columns[k] {
-                acc -= self.work[s] * self.rhs[i];
-            }
-            self.rhs[k] = acc;
-        }
-        for k in 0..n {
-            x[plan.order[k]] = self.rhs[k];
-        }
+        self.rhs = y;
         if x.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
             return Err(SolveError::NotFinite { freq_hz });
         }
         Ok(())
+    }
+
+    /// An estimate of the 1-norm condition number κ₁(Z(ω)) = ‖Z‖₁‖Z⁻¹‖₁
+    /// (Hager and Higham's estimator on the factors: a few substitutions).
+    /// log10 of it is about the number of digits the solve may lose.
+    pub fn condition_estimate(&mut self, omega: f64) -> f64 {
+        let n = self.n();
+        let s = &self.system;
+        let z_norm = (0..n)
+            .map(|j| {
+                (0..n)
+                    .map(|i| {
+                        Complex64::new(
+                            s.k[i * n + j] - omega * omega * s.m[i * n + j],
+                            omega * s.c[i * n + j],
+                        )
+                        .norm()
+                    })
+                    .sum::<f64>()
+            })
+            .fold(0.0, f64::max);
+        if !self.factor(omega) {
+            return self.dense_condition(omega, z_norm);
+        }
+        // Vectors in the plan's order: the norms do not depend on it.
+        let mut x = vec![Complex64::new(1.0 / n as f64, 0.0); n];
+        let mut estimate = 0.0;
+        for _ in 0..5 {
+            let mut y = x.clone();
+            self.substitute(&mut y);
+            estimate = y.iter().map(|v| v.norm()).sum::<f64>();
+            // ξ = sign(y); z = Z⁻ᴴ ξ = conj(Z⁻¹ conj ξ), Z being complex symmetric.
+            let mut z: Vec<Complex64> = y
+                .iter()
+                .map(|v| {
+                    if v.norm() > 0.0 {
+                        (v / v.norm()).conj()
+                    } else {
+                        Complex64::new(1.0, 0.0)
+                    }
+                })
+                .collect();
+            self.substitute(&mut z);
+            let z: Vec<Complex64> = z.iter().map(|v| v.conj()).collect();
+            let (j, zmax) = z
+                .iter()
+                .enumerate()
+                .map(|(i, v)| (i, v.norm()))
+                .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+            let ztx: f64 = z.iter().zip(&x).map(|(a, b)| (a.conj() * b).re).sum();
+            if zmax <= ztx {
+                break;
+            }
+            x = vec![Complex64::new(0.0, 0.0); n];
+            x[j] = Complex64::new(1.0, 0.0);
+        }
+        z_norm * estimate
+    }
+
+    fn dense_condition(&self, omega: f64, z_norm: f64) -> f64 {
+        let n = self.n();
+        let s = &self.system;
+        let z = DMatrix::from_fn(n, n, |i, j| {
+            Complex64::new(
+                s.k[i * n + j] - omega * omega * s.m[i * n + j],
+                omega * s.c[i * n + j],
+            )
+        });
+        match z.try_inverse() {
+            Some(inv) => {
+                z_norm
+                    * (0..n)
+                        .map(|j| (0..n).map(|i| inv[(i, j)].norm()).sum::<f64>())
+                        .fold(0.0, f64::max)
+            }
+            None => f64::INFINITY,
+        }
     }
 
     /// Dense LU with partial pivoting: the reference solve and the fallback
@@ -214,7 +305,17 @@ impl Solver {
             )
         });
         let b = DVector::from_fn(n, |i, _| Complex64::new(s.kb[i], omega * s.cb[i]));
-        let sol = z.lu().solve(&b).ok_or(SolveError::Singular { freq_hz })?;
+        let lu = z.lu();
+        // Pivots spread beyond what f64 resolves mean a singular Z (at 0 Hz: a
+        // free rigid-body mode), not a large answer.
+        let u = lu.u();
+        let (lo, hi) = (0..n)
+            .map(|i| u[(i, i)].norm())
+            .fold((f64::INFINITY, 0.0f64), |(a, b), p| (a.min(p), b.max(p)));
+        if !(lo > 1e-14 * hi) {
+            return Err(SolveError::Singular { freq_hz });
+        }
+        let sol = lu.solve(&b).ok_or(SolveError::Singular { freq_hz })?;
         if sol.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
             return Err(SolveError::Singular { freq_hz });
         }

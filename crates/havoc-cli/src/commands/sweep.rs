@@ -54,6 +54,9 @@ pub struct Args {
     output: Option<PathBuf>,
 }
 
+/// Above this condition estimate more than 8 of f64's ~16 digits may be lost.
+const CONDITION_WARNING: f64 = 1e8;
+
 /// One column pair of the sweep.
 #[derive(Clone, Copy)]
 enum Column {
@@ -159,11 +162,19 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     let mut solver = Solver::new(&l.eqs, &l.values);
     // rows[f][col] = complex value
     let mut rows: Vec<Vec<Complex64>> = Vec::with_capacity(freqs.len());
+    let (mut ill, mut worst) = (0usize, (0.0f64, 0.0f64));
     for &f in &freqs {
         let omega = 2.0 * std::f64::consts::PI * f;
         let r = solver
             .response(omega)
             .map_err(|e| Failure(format!("error: at {f} Hz: {e}")))?;
+        let kappa = solver.condition_estimate(omega);
+        if kappa > CONDITION_WARNING {
+            ill += 1;
+        }
+        if kappa > worst.0 {
+            worst = (kappa, f);
+        }
         let mut row = Vec::with_capacity(cols.len());
         for (name, c) in &cols {
             let v = match c {
@@ -179,6 +190,16 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
             row.push(v);
         }
         rows.push(row);
+    }
+    if ill > 0 {
+        let _ = writeln!(
+            err,
+            "warning: Z(ω) is ill-conditioned at {ill} of {} frequencies (worst condition estimate {:.1e} at {} Hz): up to {:.0} significant digits of those responses may be lost",
+            freqs.len(),
+            worst.0,
+            worst.1,
+            worst.0.log10()
+        );
     }
     with_output(args.output.as_deref(), out, |w| match args.format {
         Format::Csv => {

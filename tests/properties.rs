@@ -1,0 +1,233 @@
+//! Properties of the numerics on random passive chain and tree models,
+//! generated as model text: the plan against a dense solve, passivity of the
+//! driving-point impedance, reciprocity, continuity, the static limit, and the
+//! condition estimate against the exact condition number.
+
+use havoc::Solver;
+use havoc_tests::load_text;
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+use proptest::prelude::*;
+
+/// A random tree: DOF i > 0 hangs from a parent below it (or from the input);
+/// some DOFs are also grounded, some are massless nodes with a damper.
+#[derive(Clone, Debug)]
+struct Tree {
+    /// (parent: None = input, stiffness, damping)
+    links: Vec<(Option<usize>, f64, f64)>,
+    masses: Vec<Option<f64>>,
+    grounds: Vec<(usize, f64, f64)>,
+}
+
+fn tree() -> impl Strategy<Value = Tree> {
+    (2usize..9).prop_flat_map(|n| {
+        let links = (0..n)
+            .map(|i| {
+                let parent = if i == 0 {
+                    Just(None).boxed()
+                } else {
+                    prop_oneof![Just(None), (0..i).prop_map(Some)].boxed()
+                };
+                (parent, 1e2f64..1e5, 0.1f64..100.0)
+            })
+            .collect::<Vec<_>>();
+        let masses = prop::collection::vec(
+            prop_oneof![4 => (0.01f64..5.0).prop_map(Some), 1 => Just(None)],
+            n,
+        );
+        let grounds = prop::collection::vec((0..n, 1e1f64..1e4, 0.1f64..50.0), 0..3);
+        (links, masses, grounds).prop_map(|(links, masses, grounds)| Tree {
+            links,
+            masses,
+            grounds,
+        })
+    })
+}
+
+impl Tree {
+    fn text(&self) -> String {
+        let mut s = String::from("model tree {\n    input base: x;\n");
+        for (i, m) in self.masses.iter().enumerate() {
+            match m {
+                Some(m) => s.push_str(&format!("    mass d{i} = {m} kg;\n")),
+                None => s.push_str(&format!("    node d{i};\n")),
+            }
+        }
+        for (i, (parent, k, c)) in self.links.iter().enumerate() {
+            let from = parent.map_or("base".to_string(), |p| format!("d{p}"));
+            // Every element has a damper, so massless nodes always have a damping path.
+            s.push_str(&format!(
+                "    link l{i}: {from} -- d{i} {{ k = {k} N/m, c = {c} N*s/m }}\n"
+            ));
+        }
+        for (g, (i, k, c)) in self.grounds.iter().enumerate() {
+            s.push_str(&format!(
+                "    link g{g}: d{i} -- ground {{ k = {k} N/m, c = {c} N*s/m }}\n"
+            ));
+        }
+        for i in 0..self.masses.len() {
+            s.push_str(&format!("    output T{i} = d{i} / base;\n"));
+        }
+        s.push_str("}\n");
+        s
+    }
+}
+
+fn z_of(num: &havoc_model::Evaluated, w: f64) -> DMatrix<Complex64> {
+    let n = num.n;
+    DMatrix::from_fn(n, n, |i, j| {
+        Complex64::new(
+            num.k[i * n + j] - w * w * num.m[i * n + j],
+            w * num.c[i * n + j],
+        )
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 120, ..ProptestConfig::default() })]
+
+    #[test]
+    fn plan_and_dense_solves_agree(t in tree(), f in 0.01f64..5000.0) {
+        let model = load_text(&t.text());
+        let eqs = havoc_model::derive(&model);
+        let mut s = Solver::new(&eqs, &model.defaults());
+        let w = 2.0 * std::f64::consts::PI * f;
+        let mut x = vec![Complex64::new(0.0, 0.0); s.n()];
+        let mut y = x.clone();
+        s.solve_dofs(w, &mut x).unwrap();
+        s.solve_dense(w, &mut y).unwrap();
+        let scale = y.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let kappa = s.condition_estimate(w);
+        for (a, b) in x.iter().zip(&y) {
+            // Both are backward stable: they agree to the condition number times ε.
+            prop_assert!((a - b).norm() <= (1e-12 + kappa * 1e-15) * scale, "{a} vs {b}, kappa {kappa:e}");
+        }
+    }
+
+    #[test]
+    fn driving_point_impedance_of_a_passive_model_has_a_nonnegative_real_part(t in tree(), f in 0.01f64..5000.0) {
+        let model = load_text(&t.text());
+        let eqs = havoc_model::derive(&model);
+        let mut s = Solver::new(&eqs, &model.defaults());
+        let w = 2.0 * std::f64::consts::PI * f;
+        let r = s.response(w).unwrap();
+        let z = r.impedance(w);
+        // The power the handle puts in, ½ Re(Z)|V|², cannot be negative.
+        prop_assert!(z.re >= -1e-9 * z.norm(), "Re Z = {} at {f} Hz", z.re);
+    }
+
+    #[test]
+    fn reciprocity_and_continuity(t in tree(), f in 0.05f64..2000.0) {
+        let model = load_text(&t.text());
+        let eqs = havoc_model::derive(&model);
+        let values = model.defaults();
+        let num = eqs.evaluate(&values);
+        let w = 2.0 * std::f64::consts::PI * f;
+        // Reciprocity: the receptance Z⁻¹ is symmetric (force at i, motion at j).
+        let h = z_of(&num, w).try_inverse().unwrap();
+        let scale = h.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        for i in 0..num.n {
+            for j in 0..num.n {
+                prop_assert!((h[(i, j)] - h[(j, i)]).norm() <= 1e-9 * scale);
+            }
+        }
+        // Continuity: a relative change of 1e-7 in every parameter moves the
+        // response by about as much (the model is damped, so nothing is singular).
+        let mut s = Solver::new(&eqs, &values);
+        let base = s.response(w).unwrap().outputs;
+        let moved: Vec<f64> = values.iter().map(|v| v * (1.0 + 1e-7)).collect();
+        let mut s2 = Solver::new(&eqs, &moved);
+        let after = s2.response(w).unwrap().outputs;
+        let kappa = s.condition_estimate(w);
+        for (a, b) in base.iter().zip(&after) {
+            prop_assert!((a - b).norm() <= 1e-7 * (10.0 + kappa) * a.norm().max(1e-300) + 1e-15, "{a} -> {b}");
+        }
+    }
+
+    #[test]
+    fn the_static_limit_is_the_static_stiffness_solution(t in tree()) {
+        let model = load_text(&t.text());
+        let eqs = havoc_model::derive(&model);
+        let num = eqs.evaluate(&model.defaults());
+        let n = num.n;
+        // Every DOF hangs from the input or the ground through a spring, so K is invertible.
+        let k = DMatrix::from_row_slice(n, n, &num.k);
+        let x_static = k.lu().solve(&nalgebra::DVector::from_column_slice(&num.kb)).unwrap();
+        let mut s = Solver::new(&eqs, &model.defaults());
+        let r0 = s.response(0.0).unwrap();
+        let r = s.response(2.0 * std::f64::consts::PI * 1e-6).unwrap();
+        for i in 0..n {
+            prop_assert!((r0.dofs[i].re - x_static[i]).abs() <= 1e-9 * x_static[i].abs().max(1e-12));
+            prop_assert!((r.dofs[i] - r0.dofs[i]).norm() <= 1e-6 * r0.dofs[i].norm().max(1e-12));
+        }
+    }
+}
+
+#[test]
+fn condition_estimate_brackets_the_exact_condition_number() {
+    for name in ["hand8", "hand8_isolator_dva", "chain2"] {
+        let model = havoc_tests::load(&havoc_tests::model_path(name));
+        let eqs = havoc_model::derive(&model);
+        let num = eqs.evaluate(&model.defaults());
+        let mut s = Solver::new(&eqs, &model.defaults());
+        for f in [0.0, 1.0, 8.0, 60.0, 500.0, 5000.0] {
+            let w = 2.0 * std::f64::consts::PI * f;
+            let z = z_of(&num, w);
+            let one = |m: &DMatrix<Complex64>| {
+                (0..m.ncols())
+                    .map(|j| m.column(j).iter().map(|v| v.norm()).sum::<f64>())
+                    .fold(0.0, f64::max)
+            };
+            let exact = one(&z) * one(&z.clone().try_inverse().unwrap());
+            let est = s.condition_estimate(w);
+            // Hager's estimator is a lower bound, in practice within a small factor.
+            assert!(
+                est <= exact * (1.0 + 1e-9) && est >= exact / 10.0,
+                "{name} f={f}: estimate {est:e} vs exact {exact:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn sweep_warns_when_digits_may_be_lost() {
+    let dir = std::env::temp_dir().join(format!("havoc-ill-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("ill.havoc");
+    std::fs::write(
+        &path,
+        "model ill {\n input base: x;\n mass m1 = 1 kg;\n mass m2 = 1 kg;\n link a: base -- m1 { k = 1e13 N/m, c = 1 N*s/m }\n link b: m1 -- m2 { k = 1e-2 N/m }\n output T = m2 / base;\n}\n",
+    )
+    .unwrap();
+    let run = havoc_tests::havoc(&["sweep", path.to_str().unwrap(), "--at", "0.001,1"]);
+    assert_eq!(run.code, 0);
+    assert!(
+        run.stderr
+            .contains("warning: Z(ω) is ill-conditioned at 2 of 2 frequencies"),
+        "{}",
+        run.stderr
+    );
+    let fine = havoc_tests::havoc(&[
+        "sweep",
+        havoc_tests::model_path("hand8").to_str().unwrap(),
+        "--freq",
+        "0:500",
+        "--points",
+        "50",
+    ]);
+    assert!(!fine.stderr.contains("ill-conditioned"), "{}", fine.stderr);
+    // A free rigid-body mode: no static response, a clear error.
+    let free = dir.join("free.havoc");
+    std::fs::write(&free, "model free {\n input base: x;\n mass m1 = 1 kg;\n mass m2 = 1 kg;\n mass m3 = 2 kg;\n link a: base -- m1 { k = 1e4 N/m, c = 1 N*s/m }\n link b: m2 -- m3 { k = 1e3 N/m }\n output T = m1 / base;\n}\n").unwrap();
+    let run = havoc_tests::havoc(&["sweep", free.to_str().unwrap(), "--at", "0"]);
+    assert_eq!(run.code, 2);
+    assert!(
+        run.stderr.contains("unconstrained (rigid-body) mode"),
+        "{}",
+        run.stderr
+    );
+    assert_eq!(
+        havoc_tests::havoc(&["sweep", free.to_str().unwrap(), "--at", "5"]).code,
+        0
+    );
+}
