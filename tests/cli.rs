@@ -411,7 +411,7 @@ fn simulate_reads_sampled_input_and_rejects_bad_csv() {
         (
             "order.csv",
             "t,x0\n0,0\n0.2,1\n0.1,2\n",
-            "times must increase",
+            "the `t` column must increase",
         ),
         ("short.csv", "t,x0\n0,0\n", "at least two samples"),
         ("uneven.csv", "t,x0\n0,0\n0.1,1\n0.3,2\n", "not uniform"),

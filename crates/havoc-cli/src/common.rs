@@ -90,6 +90,10 @@ pub fn load_checked(
         Err(diags) => {
             let count = diags.iter().filter(|d| d.is_error()).count();
             let text = loader.sources.render_all(&diags);
+            // A file that could not be read: its one line says it all.
+            if diags.iter().all(|d| d.span.is_none()) {
+                return Err(Failure(text));
+            }
             Err(Failure(format!(
                 "{text}\nerror: {} has {count} error{}",
                 path.display(),

@@ -112,7 +112,7 @@ impl Lowerer<'_> {
                         n.span,
                     )),
                     None if !self.allow_params => Err(Diagnostic::error(
-                        format!("`{}` is not a number with a unit; a parameter's default and range must be constants", n.text),
+                        format!("`{}` is not a number: this value must be a finite constant with its unit, such as 5000 N/m", n.text),
                         n.span,
                     )),
                     None => {

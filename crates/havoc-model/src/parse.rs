@@ -778,14 +778,34 @@ fn parse_primary(input: ParseStream) -> syn::Result<Value> {
             let v = lit
                 .base10_digits()
                 .parse::<f64>()
-                .map_err(|_| syn::Error::new(lit.span(), "not a number"))?;
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    syn::Error::new(
+                        lit.span(),
+                        format!(
+                            "the number `{}` is too large to represent",
+                            lit.base10_digits()
+                        ),
+                    )
+                })?;
             (v, lit.suffix().to_string(), lit.span())
         } else {
             let lit: LitFloat = input.parse()?;
             let v = lit
                 .base10_digits()
                 .parse::<f64>()
-                .map_err(|_| syn::Error::new(lit.span(), "not a number"))?;
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    syn::Error::new(
+                        lit.span(),
+                        format!(
+                            "the number `{}` is too large to represent",
+                            lit.base10_digits()
+                        ),
+                    )
+                })?;
             (v, lit.suffix().to_string(), lit.span())
         };
         let unit = parse_unit(input, (!suffix.is_empty()).then_some((suffix, span)))?;

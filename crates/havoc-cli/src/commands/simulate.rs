@@ -23,13 +23,17 @@ pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
     /// A sine handle motion: frequency (Hz), amplitude (m), duration (s).
-    #[arg(long, value_name = "F_HZ:AMPLITUDE_M:DURATION_S")]
+    #[arg(
+        long,
+        value_name = "F_HZ:AMPLITUDE_M:DURATION_S",
+        allow_hyphen_values = true
+    )]
     sine: Option<String>,
     /// A handle motion from a CSV file with columns `t,x0` (s, m).
     #[arg(long, value_name = "CSV")]
     input: Option<PathBuf>,
     /// Time step (s). Default: 1/100 of the sine's period, or the input's own spacing.
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
     dt: Option<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Csv)]
@@ -117,7 +121,7 @@ pub fn read_columns(
         if let Some(&prev) = t.last() {
             if tv <= prev {
                 return fail(format!(
-                    "{shown}:{line}: {first} must increase, but {tv} follows {prev}"
+                    "{shown}:{line}: the `{first}` column must increase, but {tv} follows {prev}"
                 ));
             }
         }

@@ -28,7 +28,7 @@ pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
     /// Frequency range in Hz, `A:B`.
-    #[arg(long, value_name = "A:B")]
+    #[arg(long, value_name = "A:B", allow_hyphen_values = true)]
     freq: Option<String>,
     /// Number of frequencies in the range (default 500).
     #[arg(long, requires = "freq", conflicts_with = "step")]
@@ -40,7 +40,12 @@ pub struct Args {
     #[arg(long, requires = "freq", conflicts_with = "step")]
     log: bool,
     /// Explicit frequencies in Hz, `F1,F2,...`.
-    #[arg(long, value_name = "F1,F2,...", conflicts_with = "freq")]
+    #[arg(
+        long,
+        value_name = "F1,F2,...",
+        conflicts_with = "freq",
+        allow_hyphen_values = true
+    )]
     at: Option<String>,
     /// Which outputs, `A,B` (default: all). `impedance` (N*s/m) and
     /// `apparent_mass` (kg) give the driving-point values at the input.

@@ -1,0 +1,167 @@
+//! The hardened command line: every bad input is one line naming the problem,
+//! exit code 2, and nothing on standard output. One case per protection.
+
+use havoc_tests::{havoc, model_path};
+
+fn tmp(name: &str, body: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("havoc-hard-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, body).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+fn one_line_error(args: &[&str], names: &str) {
+    let run = havoc(args);
+    assert_eq!(run.code, 2, "{args:?} exited {}", run.code);
+    assert!(run.stdout.is_empty(), "{args:?} printed {}", run.stdout);
+    let lines: Vec<&str> = run.stderr.lines().collect();
+    assert_eq!(
+        lines.len(),
+        1,
+        "{args:?}: expected one line, got:\n{}",
+        run.stderr
+    );
+    assert!(
+        lines[0].starts_with("error: ") && lines[0].contains(names),
+        "{args:?}: {}",
+        lines[0]
+    );
+}
+
+#[test]
+fn each_bad_input_is_one_line_and_exit_2() {
+    let m = model_path("hand8");
+    let m = m.to_str().unwrap();
+    let sdof = model_path("sdof");
+    let sdof = sdof.to_str().unwrap();
+    // Values in --set.
+    one_line_error(
+        &["sweep", m, "--set", "Kw=NaN", "--at", "10"],
+        "`NaN` is not a number",
+    );
+    one_line_error(
+        &["sweep", m, "--set", "Kw=inf", "--at", "10"],
+        "`inf` is not a number",
+    );
+    one_line_error(
+        &["sweep", m, "--set", "Kw=-3N/m", "--at", "10"],
+        "cannot be negative",
+    );
+    one_line_error(
+        &["sweep", m, "--set", "Kq=1e999N/m", "--at", "10"],
+        "too large",
+    );
+    one_line_error(
+        &["sweep", m, "--set", "beta=-5deg", "--at", "10"],
+        "outside its range",
+    );
+    one_line_error(
+        &["sweep", m, "--set", "Kz=5N/m", "--at", "10"],
+        "no parameter `Kz`",
+    );
+    // Ranges and grids.
+    one_line_error(&["sweep", m, "--freq", "10:1"], "empty or reversed");
+    one_line_error(&["sweep", m, "--freq", "10:10"], "empty or reversed");
+    one_line_error(
+        &["sweep", m, "--freq", "1:10", "--points", "0"],
+        "at least 2 points",
+    );
+    one_line_error(
+        &["sweep", m, "--freq", "1:10", "--step", "0"],
+        "step must be a positive",
+    );
+    one_line_error(&["sweep", m, "--freq", "-1:10"], "must not be negative");
+    one_line_error(&["sweep", m, "--at", "1,,2"], "empty entry");
+    one_line_error(&["sweep", m, "--at", "nan"], "not a finite number");
+    // Outputs.
+    one_line_error(
+        &["sweep", m, "--at", "10", "--outputs", "HTQ"],
+        "no output `HTQ`",
+    );
+    // Files.
+    one_line_error(
+        &["sweep", "/no/such/model.havoc", "--at", "1"],
+        "cannot read /no/such/model.havoc",
+    );
+    one_line_error(&["check", "/dev/null/x.havoc"], "cannot read");
+    one_line_error(
+        &["sweep", m, "--at", "10", "-o", "/no/such/dir/out.csv"],
+        "cannot write /no/such/dir/out.csv",
+    );
+    one_line_error(
+        &["matrices", m, "-o", "/no/such/dir/m.json"],
+        "cannot write",
+    );
+    // Malformed CSV inputs.
+    one_line_error(
+        &[
+            "simulate",
+            sdof,
+            "--input",
+            &tmp("h.csv", "time,x\n0,0\n1,1\n"),
+        ],
+        "columns `t,x0`",
+    );
+    one_line_error(
+        &[
+            "simulate",
+            sdof,
+            "--input",
+            &tmp("v.csv", "t,x0\n0,0\n0.1,zz\n"),
+        ],
+        "`zz` is not a finite number",
+    );
+    one_line_error(
+        &[
+            "simulate",
+            sdof,
+            "--input",
+            &tmp("r.csv", "t,x0\n0,0\n0.1\n"),
+        ],
+        "r.csv:3",
+    );
+    one_line_error(
+        &["simulate", sdof, "--input", "/no/such.csv"],
+        "cannot read /no/such.csv",
+    );
+    one_line_error(
+        &["simulate", sdof, "--sine", "0:1:1"],
+        "frequency must be above 0",
+    );
+    one_line_error(
+        &["simulate", sdof, "--sine", "10:1:1", "--dt", "-1"],
+        "time step must be a positive",
+    );
+    one_line_error(
+        &["exposure", "--task", "5:2parsecs"],
+        "unknown unit `parsecs`",
+    );
+    one_line_error(
+        &[
+            "exposure",
+            "--spectrum",
+            &tmp("s.csv", "freq_hz,accel_ms2\n10,-1\n20,1\n"),
+        ],
+        "must not be negative",
+    );
+    one_line_error(
+        &[
+            "weighting",
+            "--signal",
+            &tmp("slow.csv", "t,accel_ms2\n0,0\n0.01,1\n0.02,0\n"),
+        ],
+        "too low for Wh",
+    );
+    one_line_error(
+        &[
+            "montecarlo",
+            m,
+            "--vary",
+            "Kw=normal:5e3N/m:-1N/m",
+            "--at",
+            "10",
+        ],
+        "standard deviation",
+    );
+}
