@@ -176,8 +176,8 @@ impl Solver {
                 y[i] -= self.work[s] * yk;
             }
         }
-        for k in 0..n {
-            y[k] /= self.work[plan.diag[k]];
+        for (yk, &d) in y.iter_mut().zip(&plan.diag) {
+            *yk /= self.work[d];
         }
         for k in (0..n).rev() {
             let mut acc = y[k];
@@ -200,9 +200,8 @@ impl Solver {
         }
         let n = self.n();
         let mut y = std::mem::take(&mut self.rhs);
-        for k in 0..n {
-            let i = self.plan.order[k];
-            y[k] = Complex64::new(self.system.kb[i], omega * self.system.cb[i]);
+        for (yk, &i) in y.iter_mut().zip(&self.plan.order) {
+            *yk = Complex64::new(self.system.kb[i], omega * self.system.cb[i]);
         }
         self.substitute(&mut y);
         for k in 0..n {
@@ -312,7 +311,7 @@ impl Solver {
         let (lo, hi) = (0..n)
             .map(|i| u[(i, i)].norm())
             .fold((f64::INFINITY, 0.0f64), |(a, b), p| (a.min(p), b.max(p)));
-        if !(lo > 1e-14 * hi) {
+        if lo.is_nan() || lo <= 1e-14 * hi {
             return Err(SolveError::Singular { freq_hz });
         }
         let sol = lu.solve(&b).ok_or(SolveError::Singular { freq_hz })?;
