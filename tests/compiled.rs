@@ -13,6 +13,11 @@ mod compiled {
     havoc_macros::model!("../models/sdof.havoc");
     havoc_macros::model!("../models/chain2.havoc");
     havoc_macros::model!("../models/sdof_absorber.havoc");
+    // Generated fixtures: random trees and a two-body model with every element kind.
+    havoc_macros::model!("fixtures/tree_11.havoc");
+    havoc_macros::model!("fixtures/tree_23.havoc");
+    havoc_macros::model!("fixtures/tree_37.havoc");
+    havoc_macros::model!("fixtures/bodies.havoc");
 }
 
 /// splitmix64: a seeded, dependency-free generator for parameter sets.
@@ -70,6 +75,10 @@ compiled_model!(Hand8IsolatorDva, hand8_isolator_dva);
 compiled_model!(Sdof, sdof);
 compiled_model!(Chain2, chain2);
 compiled_model!(SdofAbsorber, sdof_absorber);
+compiled_model!(Tree11, tree_11);
+compiled_model!(Tree23, tree_23);
+compiled_model!(Tree37, tree_37);
+compiled_model!(Bodies, bodies);
 
 fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
     (0..n)
@@ -78,7 +87,12 @@ fn log_grid(a: f64, b: f64, n: usize) -> Vec<f64> {
 }
 
 fn differential<C: Compiled>(name: &str, seed: u64) {
-    let model = load(&model_path(name));
+    let path = if name.starts_with("tree_") || name == "bodies" {
+        havoc_tests::root().join(format!("tests/fixtures/{name}.havoc"))
+    } else {
+        model_path(name)
+    };
+    let model = load(&path);
     let eqs = havoc_model::derive(&model);
     let mut rng = Rng(seed);
     let freqs = log_grid(0.5, 2000.0, 200);
@@ -137,6 +151,14 @@ fn compiled_and_interpreted_agree_on_every_bundled_model() {
     differential::<Sdof>("sdof", 4);
     differential::<Chain2>("chain2", 5);
     differential::<SdofAbsorber>("sdof_absorber", 6);
+}
+
+#[test]
+fn compiled_and_interpreted_agree_on_generated_fixtures() {
+    differential::<Tree11>("tree_11", 11);
+    differential::<Tree23>("tree_23", 23);
+    differential::<Tree37>("tree_37", 37);
+    differential::<Bodies>("bodies", 41);
 }
 
 #[test]

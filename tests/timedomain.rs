@@ -11,11 +11,18 @@ fn steady_state_gain_and_phase_match_the_frequency_response() {
     let freqs: Vec<f64> = (0..21)
         .map(|i| 2.0 * (200.0f64).powf(i as f64 / 20.0))
         .collect();
-    for variant in ["hand8", "hand8_isolator", "hand8_isolator_dva"] {
-        let model = load(&model_path(variant));
+    for variant in ["hand8", "hand8_isolator", "hand8_isolator_dva", "bodies"] {
+        let path = if variant == "bodies" {
+            havoc_tests::root().join("tests/fixtures/bodies.havoc")
+        } else {
+            model_path(variant)
+        };
+        let model = load(&path);
         let eqs = havoc_model::derive(&model);
         let mut values = model.defaults();
-        values[model.param_index("beta").unwrap()] = 135f64.to_radians();
+        if let Some(b) = model.param_index("beta") {
+            values[b] = 135f64.to_radians();
+        }
         let num = eqs.evaluate(&values);
         let ss = StateSpace::new(&num, &eqs.massless).unwrap();
         let mut solver = Solver::new(&eqs, &values);

@@ -399,3 +399,58 @@ fn montecarlo_rejects_bad_distributions() {
         assert!(r.stderr.contains(msg), "{vary}: {}", r.stderr);
     }
 }
+
+#[test]
+fn a_sampled_handle_signal_carried_to_the_wrist() {
+    // A 40 Hz sine of 3 m/s² sampled at 10 kHz for 4 s: after the start-up
+    // transient the wrist sees |HTW(40)| of it, then Wh weights it.
+    let dir = std::env::temp_dir().join(format!("havoc-sig-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let sig = dir.join("signal.csv");
+    let fs = 10_000.0;
+    let mut text = String::from("t,accel_ms2\n");
+    for i in 0..40_000 {
+        let t = i as f64 / fs;
+        text.push_str(&format!(
+            "{t},{}\n",
+            3.0 * (2.0 * std::f64::consts::PI * 40.0 * t).sin()
+        ));
+    }
+    std::fs::write(&sig, text).unwrap();
+    let model = model_path("hand8");
+    let run = havoc(&[
+        "exposure",
+        "--spectrum",
+        sig.to_str().unwrap(),
+        "--model",
+        model.to_str().unwrap(),
+        "--at-output",
+        "HTW",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let d: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let m = load(&model);
+    let eqs = havoc_model::derive(&m);
+    let t = Solver::new(&eqs, &m.defaults())
+        .response(2.0 * std::f64::consts::PI * 40.0)
+        .unwrap()
+        .outputs[0]
+        .norm();
+    let w = havoc_core::wh::factor(40.0);
+    let rms = 3.0 / 2f64.sqrt();
+    let handle = d["spectrum"]["a_hw_handle"].as_f64().unwrap();
+    let wrist = d["spectrum"]["a_hw_output"].as_f64().unwrap();
+    // The whole-record r.m.s. includes the filters' and the arm's start-up: a few per cent.
+    assert!(
+        (handle - w * rms).abs() < 0.02 * w * rms,
+        "{handle} vs {}",
+        w * rms
+    );
+    assert!(
+        (wrist - w * t * rms).abs() < 0.03 * w * t * rms,
+        "{wrist} vs {}",
+        w * t * rms
+    );
+}

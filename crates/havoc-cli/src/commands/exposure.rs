@@ -56,6 +56,20 @@ fn finite_or_null(v: f64) -> Value {
     }
 }
 
+fn output_index(model: &havoc_model::Model, name: &str) -> Result<usize, Failure> {
+    model
+        .outputs
+        .iter()
+        .position(|x| x.name == name)
+        .ok_or_else(|| {
+            let names: Vec<&str> = model.outputs.iter().map(|x| x.name.as_str()).collect();
+            Failure(format!(
+                "error: --at-output {name}: the model has no such output; its outputs are {}",
+                names.join(", ")
+            ))
+        })
+}
+
 /// Runs `havoc exposure`.
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
     if args.tasks.is_empty() && args.spectrum.is_none() {
@@ -101,9 +115,6 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         let (first, second) = crate::commands::simulate::header(path)?;
         let mut spec = serde_json::Map::new();
         if first == "t" && second == "accel_ms2" {
-            if args.model.is_some() {
-                return fail(format!("{}: a sampled signal cannot be carried through a model here; give its one-third-octave spectrum (freq_hz,accel_ms2)", path.display()));
-            }
             let (fs, a) = crate::commands::weighting::read_signal(path)?;
             let y = exposure::wh_filter(&a, fs)
                 .map_err(|e| Failure(format!("error: {}: {e}", path.display())))?;
@@ -114,6 +125,34 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                 "handle signal {}: Wh-weighted a_hw = {a_hw:.4} m/s^2\n",
                 path.display()
             ));
+            if let (Some(model), Some(name)) = (&args.model, &args.at_output) {
+                // T is the same for motion and acceleration and the model is linear
+                // and time-invariant, so the handle acceleration, fed in as the
+                // input's motion, comes out as the output's acceleration.
+                let l = load(
+                    &ModelArgs {
+                        file: model.clone(),
+                        model: None,
+                        set: args.set.clone(),
+                    },
+                    err,
+                )?;
+                let o = output_index(&l.model, name)?;
+                let num = l.eqs.evaluate(&l.values);
+                let ss = havoc::timedomain::StateSpace::new(&num, &l.eqs.massless)
+                    .map_err(|e| Failure(format!("error: {e}")))?;
+                let row = &num.outputs[o * num.n..(o + 1) * num.n];
+                let mut transmitted = Vec::with_capacity(a.len());
+                ss.simulate_samples(&a, 1.0 / fs, |_, q| {
+                    transmitted.push(row.iter().zip(q).map(|(c, x)| c * x).sum::<f64>())
+                });
+                let yw = exposure::wh_filter(&transmitted, fs)
+                    .map_err(|e| Failure(format!("error: {e}")))?;
+                let out_hw = exposure::rms(&yw);
+                spec.insert("output".into(), json!(name));
+                spec.insert("a_hw_output".into(), json!(out_hw));
+                text.push_str(&format!("  transmitted to {name} ({}): Wh-weighted {out_hw:.4} m/s^2 (simulated from rest)\n", l.model.name));
+            }
         } else {
             let (freqs, accel) =
                 crate::commands::simulate::read_columns(path, "freq_hz", "accel_ms2")?;
@@ -145,14 +184,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                     },
                     err,
                 )?;
-                let Some(o) = l.model.outputs.iter().position(|x| x.name == *name) else {
-                    let names: Vec<&str> =
-                        l.model.outputs.iter().map(|x| x.name.as_str()).collect();
-                    return fail(format!(
-                        "--at-output {name}: the model has no such output; its outputs are {}",
-                        names.join(", ")
-                    ));
-                };
+                let o = output_index(&l.model, name)?;
                 let mut solver = havoc::Solver::new(&l.eqs, &l.values);
                 let mut ratios = Vec::new();
                 for &f in &freqs {
