@@ -426,3 +426,50 @@ fn simulate_reads_sampled_input_and_rejects_bad_csv() {
     assert_eq!(run.code, 2);
     assert!(run.stderr.contains("expected F_HZ:AMPLITUDE_M:DURATION_S"));
 }
+
+#[test]
+fn extends_finds_a_parent_file_beside_the_child_without_an_import() {
+    let dir = std::env::temp_dir().join(format!("havoc-sibling-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(model_path("hand8"), dir.join("hand8.havoc")).unwrap();
+    let child: String = std::fs::read_to_string(model_path("hand8_isolator"))
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("import"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.join("hand8_isolator.havoc"), child).unwrap();
+    let p = dir.join("hand8_isolator.havoc");
+    let a = havoc(&[
+        "sweep",
+        p.to_str().unwrap(),
+        "--set",
+        "beta=135deg",
+        "--at",
+        "30",
+        "--outputs",
+        "HTW",
+    ]);
+    let b = havoc(&[
+        "sweep",
+        &path("hand8_isolator"),
+        "--set",
+        "beta=135deg",
+        "--at",
+        "30",
+        "--outputs",
+        "HTW",
+    ]);
+    assert_eq!(a.code, 0, "{}", a.stderr);
+    assert_eq!(a.stdout, b.stdout);
+    // Without the parent file: a located error that says where it looked.
+    std::fs::remove_file(dir.join("hand8.havoc")).unwrap();
+    let c = havoc(&["check", p.to_str().unwrap()]);
+    assert_eq!(c.code, 2);
+    assert!(
+        c.stderr.contains("extends `hand8`, which is not loaded")
+            && c.stderr.contains("hand8.havoc beside this file"),
+        "{}",
+        c.stderr
+    );
+}

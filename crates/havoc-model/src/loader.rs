@@ -93,6 +93,34 @@ impl Loader {
         }
     }
 
+    /// Loads `<parent>.havoc` from beside the file of every model whose parent
+    /// is not loaded yet, so `extends` works across files without an `import`.
+    pub fn load_missing_parents(&mut self) {
+        loop {
+            let missing: Vec<PathBuf> = self
+                .models
+                .iter()
+                .filter_map(|(file, m)| {
+                    let parent = m.extends.as_ref()?;
+                    if self.models.iter().any(|(_, x)| x.name.text == parent.text) {
+                        return None;
+                    }
+                    let (path, _) = self.sources.get(*file)?;
+                    let dir = Path::new(path).parent()?;
+                    let candidate = dir.join(format!("{}.havoc", parent.text));
+                    candidate.is_file().then_some(candidate)
+                })
+                .collect();
+            let before = self.models.len();
+            for path in missing {
+                self.load_file(&path);
+            }
+            if self.models.len() == before {
+                break;
+            }
+        }
+    }
+
     /// The name of the last model declared in a file: the one a command uses
     /// unless told otherwise.
     pub fn main_model(&self, file: usize) -> Option<&str> {
@@ -180,9 +208,10 @@ impl Loader {
                     let names = self.model_names();
                     d = match crate::suggest::closest(&parent.text, names.iter().copied()) {
                         Some(s) => d.with_help(format!("did you mean `{s}`?")),
-                        None => d.with_help(
-                            "import the file that declares it: `import \"parent.havoc\";`",
-                        ),
+                        None => d.with_help(format!(
+                            "import the file that declares it (`import \"{0}.havoc\";`), or put it in {0}.havoc beside this file",
+                            parent.text
+                        )),
                     };
                     errors.push(d.in_file(file));
                     return Err(errors);
@@ -230,6 +259,7 @@ pub fn load_model(path: &Path, name: Option<&str>) -> (Loader, Result<Model, Vec
         let errs = loader.diagnostics.clone();
         return (loader, Err(errs));
     };
+    loader.load_missing_parents();
     let chosen = match name {
         Some(n) => n.to_string(),
         None => match loader.main_model(file) {
