@@ -1,125 +1,16 @@
 //! The command line, end to end (in-process): the contract the issues spell out.
 
-use havoc_tests::{havoc, model_path};
+use havoc_tests::{havoc, model_path, reproduces, MODEL_MD_CHECK_VALUES};
 
 fn path(name: &str) -> String {
     model_path(name).to_str().unwrap().to_string()
 }
 
-/// A printed number and half a unit of its last digit.
-fn printed(text: &str) -> (f64, f64) {
-    let value: f64 = text.parse().unwrap();
-    let (mantissa, exp) = match text.split_once(['e', 'E']) {
-        Some((m, e)) => (m, e.parse::<i32>().unwrap()),
-        None => (text, 0),
-    };
-    let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
-    (value, 0.5 * 10f64.powi(exp - decimals))
-}
-
 #[test]
 fn sweep_at_reproduces_the_model_md_check_values() {
-    // (variant, beta, f, HTW, HTF, HTU) as printed in MODEL.md.
-    let table = [
-        (
-            "hand8",
-            "0",
-            "2",
-            "0.968702987",
-            "0.876292931",
-            "0.635198317",
-        ),
-        (
-            "hand8",
-            "0",
-            "30",
-            "0.596075544",
-            "0.301257689",
-            "0.0386482034",
-        ),
-        (
-            "hand8",
-            "90",
-            "2",
-            "0.985660208",
-            "0.932573735",
-            "0.616544469",
-        ),
-        (
-            "hand8",
-            "90",
-            "8",
-            "1.08673917",
-            "0.898733989",
-            "0.781864795",
-        ),
-        (
-            "hand8",
-            "90",
-            "30",
-            "0.590177019",
-            "0.295111159",
-            "0.0380095661",
-        ),
-        (
-            "hand8",
-            "90",
-            "120",
-            "0.0995066269",
-            "0.0141097975",
-            "0.000454985932",
-        ),
-        (
-            "hand8",
-            "90",
-            "400",
-            "0.0202495334",
-            "0.000871702338",
-            "8.57063426e-06",
-        ),
-        (
-            "hand8",
-            "135",
-            "8",
-            "1.07452869",
-            "0.870060097",
-            "0.769473552",
-        ),
-        (
-            "hand8_isolator",
-            "135",
-            "30",
-            "0.487430973",
-            "0.244731726",
-            "0.0314042409",
-        ),
-        (
-            "hand8_isolator",
-            "135",
-            "120",
-            "0.0669996992",
-            "0.00952314421",
-            "0.000295779581",
-        ),
-        (
-            "hand8_isolator_dva",
-            "135",
-            "8",
-            "1.07912898",
-            "0.876299741",
-            "0.774991839",
-        ),
-        (
-            "hand8_isolator_dva",
-            "135",
-            "30",
-            "0.500837656",
-            "0.249601418",
-            "0.032029125",
-        ),
-    ];
-    for (variant, beta, f, htw, htf, htu) in table {
+    for &(variant, beta, f, htw, htf, htu) in MODEL_MD_CHECK_VALUES {
         let set = format!("beta={beta}deg");
+        let f = &f.to_string();
         let run = havoc(&[
             "sweep",
             &path(variant),
@@ -144,13 +35,10 @@ fn sweep_at_reproduces_the_model_md_check_values() {
             .collect();
         assert_eq!(row[0], f.parse::<f64>().unwrap());
         for (col, want) in [(1, htw), (3, htf), (5, htu)] {
-            let (value, half_ulp) = printed(want);
-            let got = row[col];
-            let rel = (got - value).abs() / value;
             assert!(
-                (got - value).abs() <= half_ulp * (1.0 + 1e-6)
-                    && (rel <= 1e-9 || half_ulp / value > 1e-9),
-                "{variant} beta={beta} f={f} col {col}: {got} vs {want}"
+                reproduces(row[col], want),
+                "{variant} beta={beta} f={f} col {col}: {} vs {want}",
+                row[col]
             );
         }
     }

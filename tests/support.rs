@@ -56,3 +56,123 @@ pub fn havoc(args: &[&str]) -> Run {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
 }
+
+/// MODEL.md's check values of |T|, as printed (9 significant digits):
+/// (variant, beta deg, f Hz, HTW, HTF, HTU).
+pub const MODEL_MD_CHECK_VALUES: &[(&str, f64, f64, &str, &str, &str)] = &[
+    (
+        "hand8",
+        0.0,
+        2.0,
+        "0.968702987",
+        "0.876292931",
+        "0.635198317",
+    ),
+    (
+        "hand8",
+        0.0,
+        30.0,
+        "0.596075544",
+        "0.301257689",
+        "0.0386482034",
+    ),
+    (
+        "hand8",
+        90.0,
+        2.0,
+        "0.985660208",
+        "0.932573735",
+        "0.616544469",
+    ),
+    (
+        "hand8",
+        90.0,
+        8.0,
+        "1.08673917",
+        "0.898733989",
+        "0.781864795",
+    ),
+    (
+        "hand8",
+        90.0,
+        30.0,
+        "0.590177019",
+        "0.295111159",
+        "0.0380095661",
+    ),
+    (
+        "hand8",
+        90.0,
+        120.0,
+        "0.0995066269",
+        "0.0141097975",
+        "0.000454985932",
+    ),
+    (
+        "hand8",
+        90.0,
+        400.0,
+        "0.0202495334",
+        "0.000871702338",
+        "8.57063426e-06",
+    ),
+    (
+        "hand8",
+        135.0,
+        8.0,
+        "1.07452869",
+        "0.870060097",
+        "0.769473552",
+    ),
+    (
+        "hand8_isolator",
+        135.0,
+        30.0,
+        "0.487430973",
+        "0.244731726",
+        "0.0314042409",
+    ),
+    (
+        "hand8_isolator",
+        135.0,
+        120.0,
+        "0.0669996992",
+        "0.00952314421",
+        "0.000295779581",
+    ),
+    (
+        "hand8_isolator_dva",
+        135.0,
+        8.0,
+        "1.07912898",
+        "0.876299741",
+        "0.774991839",
+    ),
+    (
+        "hand8_isolator_dva",
+        135.0,
+        30.0,
+        "0.500837656",
+        "0.249601418",
+        "0.032029125",
+    ),
+];
+
+/// A printed number and half a unit of its last digit.
+pub fn printed(text: &str) -> (f64, f64) {
+    let value: f64 = text.parse().unwrap();
+    let (mantissa, exp) = match text.split_once(['e', 'E']) {
+        Some((m, e)) => (m, e.parse::<i32>().unwrap()),
+        None => (text, 0),
+    };
+    let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len()) as i32;
+    (value, 0.5 * 10f64.powi(exp - decimals))
+}
+
+/// Whether `got` reproduces a printed value: within its rounding, and to 1e-9
+/// relative wherever its digits resolve that.
+pub fn reproduces(got: f64, text: &str) -> bool {
+    let (value, half_ulp) = printed(text);
+    let rel = (got - value).abs() / value;
+    (got - value).abs() <= half_ulp * (1.0 + 1e-6) && (rel <= 1e-9 || half_ulp / value > 1e-9)
+}

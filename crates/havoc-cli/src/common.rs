@@ -140,3 +140,13 @@ pub fn parse_list(text: &str, what: &str) -> Result<Vec<f64>, Failure> {
     }
     Ok(v)
 }
+
+/// Output formats of the commands that print a summary.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TextOrJson {
+    /// A readable summary.
+    #[default]
+    Text,
+    /// One JSON object.
+    Json,
+}

@@ -773,41 +773,31 @@ fn parse_primary(input: ParseStream) -> syn::Result<Value> {
         return Err(input.error("expected a value"));
     }
     if input.peek(LitInt) || input.peek(LitFloat) {
-        let (value, suffix, span) = if input.peek(LitInt) {
+        let (digits, suffix, span) = if input.peek(LitInt) {
             let lit: LitInt = input.parse()?;
-            let v = lit
-                .base10_digits()
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    syn::Error::new(
-                        lit.span(),
-                        format!(
-                            "the number `{}` is too large to represent",
-                            lit.base10_digits()
-                        ),
-                    )
-                })?;
-            (v, lit.suffix().to_string(), lit.span())
+            (
+                lit.base10_digits().to_string(),
+                lit.suffix().to_string(),
+                lit.span(),
+            )
         } else {
             let lit: LitFloat = input.parse()?;
-            let v = lit
-                .base10_digits()
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    syn::Error::new(
-                        lit.span(),
-                        format!(
-                            "the number `{}` is too large to represent",
-                            lit.base10_digits()
-                        ),
-                    )
-                })?;
-            (v, lit.suffix().to_string(), lit.span())
+            (
+                lit.base10_digits().to_string(),
+                lit.suffix().to_string(),
+                lit.span(),
+            )
         };
+        let value = digits
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| {
+                syn::Error::new(
+                    span,
+                    format!("the number `{digits}` is too large to represent"),
+                )
+            })?;
         let unit = parse_unit(input, (!suffix.is_empty()).then_some((suffix, span)))?;
         let end = unit.as_ref().map_or(SrcSpan::single(span), |u| u.span);
         return Ok(Value {

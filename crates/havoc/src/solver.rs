@@ -214,27 +214,30 @@ impl Solver {
         Ok(())
     }
 
+    /// Z(ω) = K − ω²M + iωC as a dense matrix.
+    fn dense_z(&self, omega: f64) -> DMatrix<Complex64> {
+        let n = self.n();
+        let s = &self.system;
+        DMatrix::from_fn(n, n, |i, j| {
+            Complex64::new(
+                s.k[i * n + j] - omega * omega * s.m[i * n + j],
+                omega * s.c[i * n + j],
+            )
+        })
+    }
+
     /// An estimate of the 1-norm condition number κ₁(Z(ω)) = ‖Z‖₁‖Z⁻¹‖₁
     /// (Hager and Higham's estimator on the factors: a few substitutions).
     /// log10 of it is about the number of digits the solve may lose.
     pub fn condition_estimate(&mut self, omega: f64) -> f64 {
         let n = self.n();
-        let s = &self.system;
-        let z_norm = (0..n)
-            .map(|j| {
-                (0..n)
-                    .map(|i| {
-                        Complex64::new(
-                            s.k[i * n + j] - omega * omega * s.m[i * n + j],
-                            omega * s.c[i * n + j],
-                        )
-                        .norm()
-                    })
-                    .sum::<f64>()
-            })
-            .fold(0.0, f64::max);
+        let z = self.dense_z(omega);
+        let z_norm = one_norm(&z);
         if !self.factor(omega) {
-            return self.dense_condition(omega, z_norm);
+            return match z.try_inverse() {
+                Some(inv) => z_norm * one_norm(&inv),
+                None => f64::INFINITY,
+            };
         }
         // Vectors in the plan's order: the norms do not depend on it.
         let mut x = vec![Complex64::new(1.0 / n as f64, 0.0); n];
@@ -271,38 +274,13 @@ impl Solver {
         z_norm * estimate
     }
 
-    fn dense_condition(&self, omega: f64, z_norm: f64) -> f64 {
-        let n = self.n();
-        let s = &self.system;
-        let z = DMatrix::from_fn(n, n, |i, j| {
-            Complex64::new(
-                s.k[i * n + j] - omega * omega * s.m[i * n + j],
-                omega * s.c[i * n + j],
-            )
-        });
-        match z.try_inverse() {
-            Some(inv) => {
-                z_norm
-                    * (0..n)
-                        .map(|j| (0..n).map(|i| inv[(i, j)].norm()).sum::<f64>())
-                        .fold(0.0, f64::max)
-            }
-            None => f64::INFINITY,
-        }
-    }
-
     /// Dense LU with partial pivoting: the reference solve and the fallback
     /// when a pivot of the plan is unsafe.
     pub fn solve_dense(&self, omega: f64, x: &mut [Complex64]) -> Result<(), SolveError> {
         let freq_hz = omega / (2.0 * std::f64::consts::PI);
         let n = self.n();
         let s = &self.system;
-        let z = DMatrix::from_fn(n, n, |i, j| {
-            Complex64::new(
-                s.k[i * n + j] - omega * omega * s.m[i * n + j],
-                omega * s.c[i * n + j],
-            )
-        });
+        let z = self.dense_z(omega);
         let b = DVector::from_fn(n, |i, _| Complex64::new(s.kb[i], omega * s.cb[i]));
         let lu = z.lu();
         // Pivots spread beyond what f64 resolves mean a singular Z (at 0 Hz: a
@@ -359,6 +337,13 @@ impl Solver {
             .sum();
         own - coupled
     }
+}
+
+/// The largest column sum of magnitudes.
+fn one_norm(a: &DMatrix<Complex64>) -> f64 {
+    a.column_iter()
+        .map(|c| c.iter().map(|v| v.norm()).sum::<f64>())
+        .fold(0.0, f64::max)
 }
 
 impl havoc_core::FrequencyResponse for Solver {

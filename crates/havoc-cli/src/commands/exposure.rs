@@ -8,17 +8,7 @@ use std::path::PathBuf;
 use havoc::exposure::{self, Task, ACTION_VALUE, LIMIT_VALUE};
 use serde_json::{json, Value};
 
-use crate::common::{fail, load, Failure, ModelArgs};
-
-/// Output formats.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Format {
-    /// A readable summary.
-    #[default]
-    Text,
-    /// One JSON object.
-    Json,
-}
+use crate::common::{fail, load, Failure, ModelArgs, TextOrJson};
 
 /// Arguments of `havoc exposure`.
 #[derive(clap::Args, Debug)]
@@ -44,8 +34,8 @@ pub struct Args {
     #[arg(long = "set", value_name = "NAME=VALUE", requires = "model")]
     set: Vec<String>,
     /// Output format.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    format: Format,
+    #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
+    format: TextOrJson,
 }
 
 fn finite_or_null(v: f64) -> Value {
@@ -207,12 +197,12 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         doc.insert("spectrum".into(), Value::Object(spec));
     }
     match args.format {
-        Format::Json => writeln!(
+        TextOrJson::Json => writeln!(
             out,
             "{}",
             serde_json::to_string_pretty(&Value::Object(doc)).unwrap_or_default()
         )?,
-        Format::Text => write!(out, "{text}")?,
+        TextOrJson::Text => write!(out, "{text}")?,
     }
     Ok(())
 }

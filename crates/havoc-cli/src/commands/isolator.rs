@@ -7,17 +7,7 @@ use std::path::PathBuf;
 use havoc::isolator::{self, BANDS, TR_H_MAX, TR_M_MAX};
 use serde_json::json;
 
-use crate::common::{fail, load, Failure, ModelArgs};
-
-/// Output formats.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Format {
-    /// A readable table.
-    #[default]
-    Text,
-    /// One JSON object.
-    Json,
-}
+use crate::common::{fail, load, Failure, ModelArgs, TextOrJson};
 
 /// Arguments of `havoc isolator`.
 #[derive(clap::Args, Debug)]
@@ -36,8 +26,8 @@ pub struct Args {
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
     /// Output format.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    format: Format,
+    #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
+    format: TextOrJson,
 }
 
 /// Runs `havoc isolator`.
@@ -108,7 +98,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         Some(p) => format!("from {}", p.display()),
     };
     match args.format {
-        Format::Json => {
+        TextOrJson::Json => {
             let bands: Vec<_> = r.bands.iter().map(|b| json!({"centre_hz": b.centre, "base": b.base, "isolated": b.isolated, "tr": b.isolated / b.base, "handle": b.handle})).collect();
             let doc = json!({"output": args.at_output, "spectrum": source, "tr_m": r.tr_m, "tr_h": r.tr_h, "tr_m_max": TR_M_MAX, "tr_h_max": TR_H_MAX, "passes": r.passes(), "bands": bands});
             writeln!(
@@ -117,7 +107,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                 serde_json::to_string_pretty(&doc).unwrap_or_default()
             )?;
         }
-        Format::Text => {
+        TextOrJson::Text => {
             writeln!(
                 out,
                 "isolator assessment at {} ({} against {}), ISO 10819-style",

@@ -9,17 +9,7 @@ use havoc::sweep::Grid;
 use havoc::tuning::{self, Kind};
 use serde_json::json;
 
-use crate::common::{fail, load, parse_list, Failure, ModelArgs};
-
-/// Output formats.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Format {
-    /// A readable ranking (or CSV with `--at`).
-    #[default]
-    Text,
-    /// One JSON object.
-    Json,
-}
+use crate::common::{fail, load, parse_list, Failure, ModelArgs, TextOrJson};
 
 /// Arguments of `havoc sensitivity`.
 #[derive(clap::Args, Debug)]
@@ -33,8 +23,8 @@ pub struct Args {
     #[arg(long, value_name = "F1,F2,...")]
     at: Option<String>,
     /// Output format.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    format: Format,
+    #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
+    format: TextOrJson,
 }
 
 /// Runs `havoc sensitivity`.
@@ -91,7 +81,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     rows.sort_by(|a, b| b.2.abs().total_cmp(&a.2.abs()));
     let out_name = &l.model.outputs[obj.output].name;
     match args.format {
-        Format::Json => {
+        TextOrJson::Json => {
             let list: Vec<_> = rows.iter().map(|(i, g, e)| json!({"param": names[*i], "value": l.values[*i], "d_rms": g, "elasticity": e})).collect();
             writeln!(
                 out,
@@ -102,7 +92,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                 .unwrap_or_default()
             )?;
         }
-        Format::Text => {
+        TextOrJson::Text => {
             writeln!(
                 out,
                 "RMS of |{out_name}| over {}-{} Hz = {rms:.6}",

@@ -7,17 +7,7 @@ use std::path::{Path, PathBuf};
 use havoc::tuning::{self, Kind};
 use havoc_model::units;
 
-use crate::common::{fail, load, Failure, ModelArgs};
-
-/// Output formats of `havoc tune-dva`.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Format {
-    /// A readable summary.
-    #[default]
-    Text,
-    /// One JSON object.
-    Json,
-}
+use crate::common::{fail, load, Failure, ModelArgs, TextOrJson};
 
 /// Arguments of `havoc tune-dva`.
 #[derive(clap::Args, Debug)]
@@ -37,8 +27,8 @@ pub struct Args {
     #[arg(short, long, value_name = "TUNED.havoc")]
     output: Option<PathBuf>,
     /// Output format.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    format: Format,
+    #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
+    format: TextOrJson,
 }
 
 /// Runs `havoc tune-dva`.
@@ -78,7 +68,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         )?;
     }
     match args.format {
-        Format::Json => {
+        TextOrJson::Json => {
             let doc = serde_json::json!({
                 "objective": args.objective,
                 "primary_hz": t.start.primary_hz,
@@ -97,7 +87,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                 serde_json::to_string_pretty(&doc).map_err(|e| Failure(format!("error: {e}")))?
             )?;
         }
-        Format::Text => {
+        TextOrJson::Text => {
             let f = units::format_number;
             writeln!(
                 out,
