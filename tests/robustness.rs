@@ -212,6 +212,16 @@ fn the_bundled_models_pass_the_whole_pipeline() {
 }
 
 #[test]
+fn fuzz_crashes_stay_fixed() {
+    // Found by the cargo-fuzz campaign: a body naming one DOF twice,
+    // `body upper_arm(uy, uy, th)`, indexed past the list of bodies.
+    let text =
+        std::fs::read_to_string(root().join("tests/fuzz_crash_duplicate_body_dof.havoc")).unwrap();
+    let o = run_text(&text, None);
+    assert!(o.diagnostics > 0);
+}
+
+#[test]
 fn fuzz_regressions_stay_fixed() {
     // Inputs found while hardening: deep nesting, exponent overflow, odd files.
     let deep = format!(

@@ -491,15 +491,14 @@ impl Checker {
         let suffixes = ["x", "y", "rot"];
         let kinds = [DofKind::BodyX(bi), DofKind::BodyY(bi), DofKind::BodyRot(bi)];
         for (k, kind) in kinds.into_iter().enumerate() {
+            let generated = format!("{}.{}", b.name.text, suffixes[k]);
+            // The body is stored whatever happens here, so that its index stays
+            // valid; a name that fails (reported) falls back to the generated one.
             let name = match &b.dof_names {
-                Some(names) => {
-                    let n = &names[k];
-                    if !self.declare(file, n, Entity::BodyDof(base + k)) {
-                        return false;
-                    }
-                    n.text.clone()
+                Some(names) if self.declare(file, &names[k], Entity::BodyDof(base + k)) => {
+                    names[k].text.clone()
                 }
-                None => format!("{}.{}", b.name.text, suffixes[k]),
+                _ => generated,
             };
             self.dofs.push(Dof {
                 name,
