@@ -45,6 +45,28 @@ fn tree() -> impl Strategy<Value = Tree> {
 }
 
 impl Tree {
+    /// The same tree with every number moved by ±δ relative, alternating.
+    fn perturbed(&self, delta: f64) -> Tree {
+        let mut sign = 1.0;
+        let mut f = |x: f64| {
+            sign = -sign;
+            x * (1.0 + sign * delta)
+        };
+        Tree {
+            links: self
+                .links
+                .iter()
+                .map(|&(p, k, c)| (p, f(k), f(c)))
+                .collect(),
+            masses: self.masses.iter().map(|m| m.map(&mut f)).collect(),
+            grounds: self
+                .grounds
+                .iter()
+                .map(|&(i, k, c)| (i, f(k), f(c)))
+                .collect(),
+        }
+    }
+
     fn text(&self) -> String {
         let mut s = String::from("model tree {\n    input base: x;\n");
         for (i, m) in self.masses.iter().enumerate() {
@@ -84,7 +106,8 @@ fn z_of(num: &havoc_model::Evaluated, w: f64) -> DMatrix<Complex64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 120, ..ProptestConfig::default() })]
+    // A fixed seed keeps CI deterministic; change it to explore new cases.
+    #![proptest_config(ProptestConfig { cases: 120, rng_seed: proptest::test_runner::RngSeed::Fixed(0x4a55_1e55), ..ProptestConfig::default() })]
 
     #[test]
     fn plan_and_dense_solves_agree(t in tree(), f in 0.01f64..5000.0) {
@@ -131,17 +154,24 @@ proptest! {
                 prop_assert!((h[(i, j)] - h[(j, i)]).norm() <= 1e-9 * scale);
             }
         }
-        // Continuity: a relative change of 1e-7 in every parameter moves the
-        // response by about as much (the model is damped, so nothing is singular).
+        // Continuity: relative changes of ±1e-7 to every number of the model
+        // (alternating, so Z and b do not just scale together) move the
+        // response by a comparably small amount.
         let mut s = Solver::new(&eqs, &values);
         let base = s.response(w).unwrap().outputs;
-        let moved: Vec<f64> = values.iter().map(|v| v * (1.0 + 1e-7)).collect();
-        let mut s2 = Solver::new(&eqs, &moved);
+        let moved = load_text(&t.perturbed(1e-7).text());
+        let eqs2 = havoc_model::derive(&moved);
+        let mut s2 = Solver::new(&eqs2, &moved.defaults());
         let after = s2.response(w).unwrap().outputs;
         let kappa = s.condition_estimate(w);
+        let scale = base.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let numbers = 3 * t.links.len() + 3 * t.grounds.len();
+        let bound = 1e-7 * numbers as f64 * (10.0 + kappa);
         for (a, b) in base.iter().zip(&after) {
-            prop_assert!((a - b).norm() <= 1e-7 * (10.0 + kappa) * a.norm().max(1e-300) + 1e-15, "{a} -> {b}");
+            prop_assert!((a - b).norm() <= bound * scale, "{a} -> {b}");
         }
+        // And not identically: the perturbation does reach the response.
+        prop_assert!(base.iter().zip(&after).any(|(a, b)| a != b));
     }
 
     #[test]
@@ -155,7 +185,8 @@ proptest! {
         let x_static = k.lu().solve(&nalgebra::DVector::from_column_slice(&num.kb)).unwrap();
         let mut s = Solver::new(&eqs, &model.defaults());
         let r0 = s.response(0.0).unwrap();
-        let r = s.response(2.0 * std::f64::consts::PI * 1e-6).unwrap();
+        // At 1e-9 Hz the damping terms ωc/k are below 1e-7 for every generated model.
+        let r = s.response(2.0 * std::f64::consts::PI * 1e-9).unwrap();
         for i in 0..n {
             prop_assert!((r0.dofs[i].re - x_static[i]).abs() <= 1e-9 * x_static[i].abs().max(1e-12));
             prop_assert!((r.dofs[i] - r0.dofs[i]).norm() <= 1e-6 * r0.dofs[i].norm().max(1e-12));

@@ -180,7 +180,8 @@ fn apply(text: &str, m: &Mutation) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 600, ..ProptestConfig::default() })]
+    // A fixed seed keeps CI deterministic; change it to explore new cases.
+    #![proptest_config(ProptestConfig { cases: 600, rng_seed: proptest::test_runner::RngSeed::Fixed(0x0bad_5eed), ..ProptestConfig::default() })]
 
     #[test]
     fn random_token_streams_never_panic(tokens in prop::collection::vec(0..VOCABULARY.len(), 0..120)) {
