@@ -46,6 +46,25 @@ fn finite_or_null(v: f64) -> Value {
     }
 }
 
+/// Loads the model with its settings and finds the output the spectrum is carried to.
+fn load_output(
+    model: &std::path::Path,
+    name: &str,
+    set: &[String],
+    err: &mut dyn Write,
+) -> Result<(crate::common::Loaded, usize), Failure> {
+    let l = load(
+        &ModelArgs {
+            file: model.to_path_buf(),
+            model: None,
+            set: set.to_vec(),
+        },
+        err,
+    )?;
+    let o = output_index(&l.model, name)?;
+    Ok((l, o))
+}
+
 fn output_index(model: &havoc_model::Model, name: &str) -> Result<usize, Failure> {
     model
         .outputs
@@ -119,15 +138,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                 // T is the same for motion and acceleration and the model is linear
                 // and time-invariant, so the handle acceleration, fed in as the
                 // input's motion, comes out as the output's acceleration.
-                let l = load(
-                    &ModelArgs {
-                        file: model.clone(),
-                        model: None,
-                        set: args.set.clone(),
-                    },
-                    err,
-                )?;
-                let o = output_index(&l.model, name)?;
+                let (l, o) = load_output(model, name, &args.set, err)?;
                 let num = l.eqs.evaluate(&l.values);
                 let ss = havoc::timedomain::StateSpace::new(&num, &l.eqs.massless)
                     .map_err(|e| Failure(format!("error: {e}")))?;
@@ -166,15 +177,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                 path.display()
             ));
             if let (Some(model), Some(name)) = (&args.model, &args.at_output) {
-                let l = load(
-                    &ModelArgs {
-                        file: model.clone(),
-                        model: None,
-                        set: args.set.clone(),
-                    },
-                    err,
-                )?;
-                let o = output_index(&l.model, name)?;
+                let (l, o) = load_output(model, name, &args.set, err)?;
                 let mut solver = havoc::Solver::new(&l.eqs, &l.values);
                 let mut ratios = Vec::new();
                 for &f in &freqs {
@@ -183,9 +186,8 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                         .map_err(|e| Failure(format!("error: at {f} Hz: {e}")))?;
                     ratios.push(r.outputs[o].norm());
                 }
-                let transmitted = exposure::weighted_spectrum(&freqs, &accel, |f| {
-                    ratios[freqs.iter().position(|x| *x == f).unwrap_or(0)]
-                });
+                let at_output: Vec<f64> = accel.iter().zip(&ratios).map(|(a, t)| a * t).collect();
+                let transmitted = exposure::weighted_spectrum(&freqs, &at_output, |_| 1.0);
                 spec.insert("output".into(), json!(name));
                 spec.insert("a_hw_output".into(), json!(transmitted));
                 text.push_str(&format!(
