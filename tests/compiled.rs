@@ -51,6 +51,8 @@ trait Compiled {
     type Prepared: FrequencyResponse;
     fn set(p: &mut Self::Params, name: &str, v: f64) -> bool;
     fn prepare(p: &Self::Params) -> Self::Prepared;
+    /// Outputs (input force last) and DOF responses through the batched kernel.
+    fn batched(p: &Self::Prepared, omegas: &[f64]) -> (Vec<Vec<Complex64>>, Vec<Vec<Complex64>>);
 }
 
 macro_rules! compiled_model {
@@ -64,6 +66,26 @@ macro_rules! compiled_model {
             }
             fn prepare(p: &Self::Params) -> Self::Prepared {
                 compiled::$module::Prepared::new(p)
+            }
+            fn batched(
+                p: &Self::Prepared,
+                omegas: &[f64],
+            ) -> (Vec<Vec<Complex64>>, Vec<Vec<Complex64>>) {
+                let mut outs = vec![compiled::$module::Outputs::default(); omegas.len()];
+                p.outputs_batched(omegas, &mut outs);
+                let mut dofs =
+                    vec![[Complex64::new(0.0, 0.0); compiled::$module::N_DOFS]; omegas.len()];
+                p.responses_batched(omegas, &mut dofs);
+                (
+                    outs.iter()
+                        .map(|o| {
+                            let mut v = o.to_array().to_vec();
+                            v.push(o.input_force);
+                            v
+                        })
+                        .collect(),
+                    dofs.iter().map(|x| x.to_vec()).collect(),
+                )
             }
         }
     };
@@ -123,6 +145,28 @@ fn differential<C: Compiled>(name: &str, seed: u64) {
             vec![Complex64::new(0.0, 0.0); eqs.n()],
             vec![Complex64::new(0.0, 0.0); eqs.n()],
         );
+        let omegas: Vec<f64> = freqs
+            .iter()
+            .map(|f| 2.0 * std::f64::consts::PI * f)
+            .collect();
+        // 200 points: 25 full batches; the last 3 also make a partial one.
+        for omegas in [&omegas[..], &omegas[..3]] {
+            let (outs, dofs) = C::batched(&compiled, omegas);
+            for (k, &w) in omegas.iter().enumerate() {
+                assert!(interpreted.solve_outputs(w, &mut b));
+                assert!(FrequencyResponse::solve_dofs(&mut interpreted, w, &mut xb));
+                let force = interpreted.input_force_of(w, &xb);
+                let want = b.iter().chain(std::iter::once(&force)).chain(&xb);
+                for (x, y) in outs[k].iter().chain(&dofs[k]).zip(want) {
+                    let rel = (x - y).norm() / y.norm().max(1e-300);
+                    worst = worst.max(rel);
+                    assert!(
+                        rel < 1e-10,
+                        "{name} set {set} ω={w}: batched {x} vs interpreted {y}"
+                    );
+                }
+            }
+        }
         for &f in &freqs {
             let w = 2.0 * std::f64::consts::PI * f;
             assert!(compiled.solve_outputs(w, &mut a) && interpreted.solve_outputs(w, &mut b));
@@ -144,7 +188,7 @@ fn differential<C: Compiled>(name: &str, seed: u64) {
 }
 
 #[test]
-fn compiled_and_interpreted_agree_on_every_bundled_model() {
+fn compiled_scalar_batched_and_interpreted_agree_on_every_bundled_model() {
     differential::<Hand8>("hand8", 1);
     differential::<Hand8Isolator>("hand8_isolator", 2);
     differential::<Hand8IsolatorDva>("hand8_isolator_dva", 3);
@@ -154,7 +198,7 @@ fn compiled_and_interpreted_agree_on_every_bundled_model() {
 }
 
 #[test]
-fn compiled_and_interpreted_agree_on_generated_fixtures() {
+fn compiled_scalar_batched_and_interpreted_agree_on_generated_fixtures() {
     differential::<Tree11>("tree_11", 11);
     differential::<Tree23>("tree_23", 23);
     differential::<Tree37>("tree_37", 37);
@@ -243,4 +287,46 @@ fn inline_models_compile_too() {
     let t = inline_sdof::outputs(&p, w).T;
     let want = Complex64::new(2.5e4, w * 30.0) / Complex64::new(2.5e4 - 0.8 * w * w, w * 30.0);
     assert!((t - want).norm() < 1e-13 * want.norm());
+}
+
+#[test]
+fn batched_lanes_with_an_unsafe_pivot_take_the_pivoting_path() {
+    // x1 is eliminated first (both DOFs have degree 1; ties go by index) and its
+    // pivot k1 + k2 − ω² m1 is exactly zero at ω = 1 rad/s, though Z is regular:
+    // Z = [[0, −1], [−1, 0.5]], b = [1, 0], so x1 = −0.5, x2 = −1.
+    havoc_macros::model! {
+        model zero_pivot {
+            input base: x;
+            mass x1 = 2 kg;
+            mass x2 = 0.5 kg;
+            link lower: base -- x1 { k = 1 N/m }
+            link upper: x1 -- x2 { k = 1 N/m }
+            output T1 = x1 / base;
+            output T2 = x2 / base;
+        }
+    }
+    let prepared = zero_pivot::Prepared::new(&zero_pivot::Params::default());
+    let omegas = [0.5, 1.0, 1.5, 0.25, 2.0, 3.0, 1.0, 0.75, 1.25, 1.0, 4.0];
+    let mut out = [zero_pivot::Outputs::default(); 11];
+    prepared.outputs_batched(&omegas, &mut out);
+    for (&w, o) in omegas.iter().zip(&out) {
+        // Closed form of the 2×2 solve: det = (2 − 2ω²)(1 − ω²/2) − 1.
+        let (z11, z22) = (2.0 - 2.0 * w * w, 1.0 - 0.5 * w * w);
+        let det = z11 * z22 - 1.0;
+        let (x1, x2) = (z22 / det, 1.0 / det);
+        assert!(
+            (o.T1 - Complex64::new(x1, 0.0)).norm() < 1e-14,
+            "ω={w}: {}",
+            o.T1
+        );
+        assert!(
+            (o.T2 - Complex64::new(x2, 0.0)).norm() < 1e-14,
+            "ω={w}: {}",
+            o.T2
+        );
+    }
+    assert_eq!(
+        (out[1].T1, out[1].T2),
+        (Complex64::new(-0.5, 0.0), Complex64::new(-1.0, 0.0))
+    );
 }

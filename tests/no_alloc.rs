@@ -1,4 +1,5 @@
-//! `sweep` of a compiled model never allocates: counted by a global allocator.
+//! `sweep` and `sweep_batched` of a compiled model never allocate: counted by a
+//! global allocator.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -29,15 +30,19 @@ mod compiled {
 }
 
 #[test]
-fn sweep_over_10000_frequencies_allocates_nothing() {
+fn scalar_and_batched_sweeps_over_10000_frequencies_allocate_nothing() {
     use compiled::hand8_isolator_dva as m;
     let params = m::Params::default();
     let omegas: Vec<f64> = (0..10_000)
         .map(|i| 2.0 * std::f64::consts::PI * (1.0 + 0.05 * i as f64))
         .collect();
     let mut out = vec![m::Outputs::default(); omegas.len()];
+    let mut batched = vec![m::Outputs::default(); omegas.len()];
+    // The first dispatch detects the CPU's features (std caches them); do it outside the count.
+    m::sweep_batched(&params, &omegas[..1], &mut batched[..1]);
     let (bytes0, calls0) = (BYTES.load(Ordering::SeqCst), CALLS.load(Ordering::SeqCst));
     m::sweep(&params, &omegas, &mut out);
+    m::sweep_batched(&params, &omegas, &mut batched);
     let (bytes1, calls1) = (BYTES.load(Ordering::SeqCst), CALLS.load(Ordering::SeqCst));
     assert_eq!(
         bytes1 - bytes0,
@@ -54,4 +59,7 @@ fn sweep_over_10000_frequencies_allocates_nothing() {
     assert!(out
         .iter()
         .all(|o| o.HTW.norm().is_finite() && o.HTW.norm() > 0.0));
+    for (a, b) in out.iter().zip(&batched) {
+        assert!((a.HTW - b.HTW).norm() <= 1e-12 * a.HTW.norm());
+    }
 }

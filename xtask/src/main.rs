@@ -1,9 +1,11 @@
-//! `cargo xtask codegen MODEL.havoc -o FILE.rs` and `cargo xtask reproduce`.
+//! `cargo xtask codegen MODEL.havoc -o FILE.rs`, `cargo xtask bench [--quick] [--json]`
+//! and `cargo xtask reproduce`.
 
 use std::path::PathBuf;
 use std::process::{Command, ExitCode};
 
 use clap::{Parser, Subcommand};
+use serde_json::Value;
 
 #[derive(Parser)]
 #[command(name = "xtask", about = "havoc project tasks")]
@@ -91,38 +93,75 @@ fn main() -> ExitCode {
     }
 }
 
+/// `cargo xtask bench`: havoc-bench's rows, then the peers' on the same matrices
+/// and grid, then (without `--json`) a table with the ratios the performance
+/// targets are stated in.
 fn bench(quick: bool, json: bool) -> ExitCode {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut args = vec!["run", "--release", "--quiet", "-p", "havoc-bench", "--"];
+    let mut args = vec![
+        "run",
+        "--release",
+        "--quiet",
+        "-p",
+        "havoc-bench",
+        "--",
+        "--json",
+    ];
     if quick {
         args.push("--quick");
     }
+    let out = match Command::new(&cargo).args(&args).output() {
+        Ok(o) if o.status.success() => o,
+        Ok(o) => {
+            eprintln!(
+                "havoc-bench failed:\n{}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            return ExitCode::from(2);
+        }
+        Err(e) => {
+            eprintln!("error: cannot run cargo: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut rows: Vec<Value> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| serde_json::from_str(l).ok())
+        .collect();
+    match peers(&cargo, quick) {
+        Ok(peer_rows) => rows.extend(peer_rows),
+        Err(why) => eprintln!("peers skipped: {why}"),
+    }
     if json {
-        args.push("--json");
+        for row in &rows {
+            println!("{row}");
+        }
+    } else {
+        print_table(&rows, quick);
     }
-    match Command::new(&cargo).args(&args).status() {
-        Ok(s) if s.success() => {}
-        _ => return ExitCode::from(2),
-    }
-    // The peers, on the same matrices.
+    ExitCode::SUCCESS
+}
+
+/// The numpy and python-control rows of ../shared/peers/bench_peers.py, on the
+/// benchmark model's matrices (from `havoc matrices`) and the same grid.
+fn peers(cargo: &str, quick: bool) -> Result<Vec<Value>, String> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let script = root.join("../shared/peers/bench_peers.py");
+    if !script.exists() {
+        return Err("../shared/peers/bench_peers.py is not there".into());
+    }
     let has_numpy = Command::new("python3")
         .args(["-c", "import numpy"])
         .output()
         .is_ok_and(|o| o.status.success());
-    if !script.exists() || !has_numpy {
-        let why = if script.exists() {
-            "python3 with numpy is not available"
-        } else {
-            "../shared/peers/bench_peers.py is not there"
-        };
-        eprintln!("peers skipped: {why} (python3 -m pip install numpy control)");
-        return ExitCode::SUCCESS;
+    if !has_numpy {
+        return Err(
+            "python3 with numpy is not available (python3 -m pip install numpy control)".into(),
+        );
     }
     let matrices = std::env::temp_dir().join("havoc-bench-matrices.json");
     let model = root.join("models/hand8_isolator_dva.havoc");
-    let ok = Command::new(&cargo)
+    let ok = Command::new(cargo)
         .args([
             "run",
             "--release",
@@ -138,44 +177,104 @@ fn bench(quick: bool, json: bool) -> ExitCode {
         .status()
         .is_ok_and(|s| s.success());
     if !ok {
-        return ExitCode::from(2);
+        return Err("`havoc matrices` failed".into());
     }
     let points = if quick { "10000" } else { "100000" };
     let out = Command::new("python3")
         .arg(&script)
         .arg(&matrices)
         .arg(points)
-        .output();
-    match out {
-        Ok(o) if o.status.success() => {
-            for line in String::from_utf8_lossy(&o.stdout).lines() {
-                if json {
-                    // Peer rows as {"method": "numpy_<name>", "ns_per_point": X}.
-                    let method = line
-                        .split("\"method\": \"")
-                        .nth(1)
-                        .and_then(|r| r.split('"').next())
-                        .unwrap_or("?");
-                    match line
-                        .split("\"ns_per_point\": ")
-                        .nth(1)
-                        .and_then(|r| r.split([',', '}']).next())
-                    {
-                        Some(ns) => println!(
-                            "{{\"method\": \"peer_{method}\", \"ns_per_point\": {}}}",
-                            ns.trim()
-                        ),
-                        None => eprintln!("peer {method}: {line}"),
-                    }
-                } else {
-                    println!("  peer {line}");
-                }
+        .output()
+        .map_err(|e| format!("cannot run python3: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "bench_peers.py failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    let mut rows = Vec::new();
+    for line in String::from_utf8_lossy(&out.stdout).lines() {
+        let mut row: Value = serde_json::from_str(line)
+            .map_err(|e| format!("bench_peers.py printed {line:?}: {e}"))?;
+        let name = match row["method"].as_str() {
+            Some("loop") => "numpy_loop",
+            Some("batched") => "numpy_batched",
+            Some("control") => "python_control",
+            _ => "peer",
+        };
+        row["method"] = Value::from(name);
+        if let Some(why) = row.get("skipped") {
+            eprintln!("{name} skipped by bench_peers.py: {why}");
+            continue;
+        }
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+fn print_table(rows: &[Value], quick: bool) {
+    let ns = |name: &str| {
+        rows.iter()
+            .find(|r| r["method"] == name)
+            .and_then(|r| r["ns_per_point"].as_f64())
+    };
+    let points = if quick { "10,000" } else { "100,000" };
+    println!(
+        "hand8_isolator_dva, beta = 135 deg, 1-500 Hz, {points} points: ns per frequency point"
+    );
+    let batched = ns("compiled_batched");
+    for row in rows {
+        let (Some(name), Some(t)) = (row["method"].as_str(), row["ns_per_point"].as_f64()) else {
+            continue;
+        };
+        if name.starts_with("study") || name == "arithmetic_limit" {
+            continue;
+        }
+        let ratio = batched.map_or(String::new(), |b| {
+            format!("{:>8.1}x compiled_batched", t / b)
+        });
+        println!("  {name:<18} {t:>10.1}  {ratio}");
+    }
+    if let Some(limit) = rows.iter().find(|r| r["method"] == "arithmetic_limit") {
+        let l = limit["ns_per_point"].as_f64().unwrap_or(f64::NAN);
+        println!(
+            "generated solver: {} flops per point; one core's measured peak {:.1} GFLOP/s ({}) -> arithmetic limit {l:.1} ns/point",
+            limit["flops_per_point"],
+            limit["peak_gflops"].as_f64().unwrap_or(f64::NAN),
+            limit["instruction_set"].as_str().unwrap_or("?")
+        );
+        for name in ["compiled", "compiled_batched"] {
+            if let Some(t) = ns(name) {
+                println!("  {name:<18} at {:.2}x the arithmetic limit", t / l);
             }
-            ExitCode::SUCCESS
         }
-        _ => {
-            eprintln!("peers failed to run");
-            ExitCode::SUCCESS
+    }
+    let targets = [
+        ("compiled_batched", "numpy_batched", 150.0),
+        ("compiled_batched", "nalgebra_lu", 50.0),
+        ("compiled", "nalgebra_lu", 10.0),
+    ];
+    for (fast, slow, target) in targets {
+        if let (Some(f), Some(s)) = (ns(fast), ns(slow)) {
+            println!(
+                "  {fast} is {:.1}x faster than {slow} (target {target}x)",
+                s / f
+            );
         }
+    }
+    for row in rows
+        .iter()
+        .filter(|r| r["method"].as_str().is_some_and(|m| m.starts_with("study")))
+    {
+        println!(
+            "{}: 3 variants x {} angles x {} freqs on {} thread(s), output streamed: {:.3} s ({:.1} ns/point), peak RSS {:.1} MB",
+            row["method"].as_str().unwrap_or("?"),
+            row["angles"],
+            row["freqs"],
+            row["threads"],
+            row["seconds"].as_f64().unwrap_or(f64::NAN),
+            row["ns_per_point"].as_f64().unwrap_or(f64::NAN),
+            row["peak_rss_mb"].as_f64().unwrap_or(f64::NAN)
+        );
     }
 }

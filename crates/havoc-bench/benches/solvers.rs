@@ -12,6 +12,10 @@ fn solvers(c: &mut Criterion) {
     g.bench_function("compiled", |b| {
         b.iter(|| compiled::sweep(&p, &omegas, &mut out))
     });
+    let prepared = compiled::Prepared::new(&p);
+    g.bench_function("compiled_batched", |b| {
+        b.iter(|| prepared.outputs_batched(&omegas, &mut out))
+    });
     let mut s = interpreter();
     let mut x = vec![num_complex::Complex64::new(0.0, 0.0); s.n()];
     g.bench_function("interpreted", |b| {
@@ -29,5 +33,20 @@ fn solvers(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, solvers);
+criterion_group!(benches, solvers, study);
 criterion_main!(benches);
+
+fn study(c: &mut Criterion) {
+    use havoc_bench::study::{self, StudyGrid};
+    // A tenth of the angles of the full study: 3 variants x 19 angles x 5,000 freqs.
+    let grid = StudyGrid::new(19, 5_000);
+    let mut g = c.benchmark_group("study_sweep_19_angles");
+    g.throughput(Throughput::Elements(grid.points() as u64));
+    g.sample_size(20);
+    for (name, parallel) in [("one_core", false), ("rayon", true)] {
+        g.bench_function(name, |b| {
+            b.iter(|| study::sweep(&grid, parallel, &mut std::io::sink()).unwrap())
+        });
+    }
+    g.finish();
+}

@@ -1,5 +1,8 @@
 //! The benchmark grid and the methods compared on it (hand8_isolator_dva,
-//! beta = 135 deg, 1–500 Hz), shared by the criterion benches and `havoc-bench`.
+//! beta = 135 deg, 1–500 Hz), shared by the criterion benches and `havoc-bench`;
+//! the full study sweep ([`study`]); the measured peak flop rate.
+
+pub mod study;
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
@@ -75,4 +78,66 @@ impl DenseLu {
         let b = DVector::from_fn(n, |i, _| Complex64::new(self.kb[i], w * self.cb[i]));
         z.lu().solve(&b)
     }
+}
+
+/// Independent accumulator chains per kernel of [`peak_gflops`]: enough to
+/// cover the latency of the floating-point pipes.
+const CHAINS: usize = 12;
+
+/// The measured peak floating-point rate of one core, GFLOP/s: the best of
+/// independent vector multiplies interleaved with independent adds, and of
+/// fused multiply-adds (two flops each), run through the same runtime dispatch
+/// as the batched solver so they use the same SIMD width.
+pub fn peak_gflops() -> f64 {
+    use havoc_core::lanes::{dispatch, Real, LANES};
+    use std::hint::black_box;
+    use std::time::Instant;
+    const ITERS: usize = 2_000_000;
+    let m: Real = black_box([0.999_999_9; LANES]);
+    let a: Real = black_box([1e-9; LANES]);
+    let time = |f: &dyn Fn() -> f64| {
+        (0..5)
+            .map(|_| {
+                let t = Instant::now();
+                black_box(f());
+                t.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mul_add = time(&|| {
+        dispatch(
+            #[inline(always)]
+            || {
+                let mut p = [[1.0; LANES]; CHAINS];
+                let mut s = [[0.0; LANES]; CHAINS];
+                for _ in 0..ITERS {
+                    for k in 0..CHAINS {
+                        for l in 0..LANES {
+                            p[k][l] *= m[l];
+                            s[k][l] += a[l];
+                        }
+                    }
+                }
+                p.iter().chain(&s).flatten().sum()
+            },
+        )
+    });
+    let fma = time(&|| {
+        dispatch(
+            #[inline(always)]
+            || {
+                let mut p = [[1.0f64; LANES]; CHAINS];
+                for _ in 0..ITERS {
+                    for row in p.iter_mut() {
+                        for l in 0..LANES {
+                            row[l] = row[l].mul_add(m[l], a[l]);
+                        }
+                    }
+                }
+                p.iter().flatten().sum()
+            },
+        )
+    });
+    let flops = (2 * ITERS * CHAINS * LANES) as f64;
+    (flops / mul_add).max(flops / fma) / 1e9
 }

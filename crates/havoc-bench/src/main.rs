@@ -1,74 +1,245 @@
 //! `havoc-bench [--quick] [--json]`: nanoseconds per frequency point of each
-//! solver on one grid, measured in one run (best of several repetitions).
+//! solver on one grid, measured in one run, then the full study sweep
+//! single-threaded and with rayon (each in a child process, so its peak memory
+//! is its own).
+//!
+//! The solvers are timed round-robin, best of several repetitions each, so a
+//! change in the machine's load during the run affects every row alike and the
+//! ratios stay meaningful.
+//!
+//! `havoc-bench study [--parallel] [--quick] [--output FILE]` runs one study
+//! sweep and prints its JSON row (the binary stream goes to FILE, or is
+//! discarded).
 
 use std::hint::black_box;
+use std::io::Write;
+use std::process::{Command, ExitCode};
 use std::time::Instant;
 
+use havoc_bench::study::{self, StudyGrid};
 use havoc_bench::{compiled, grid, interpreter, params, DenseLu};
+use serde_json::{json, Value};
 
-fn best_ns_per_point(reps: usize, points: usize, mut run: impl FnMut() -> f64) -> f64 {
-    let mut best = f64::INFINITY;
-    let mut sink = 0.0;
-    for _ in 0..reps {
-        let t = Instant::now();
-        sink += run();
-        best = best.min(t.elapsed().as_secs_f64());
-    }
-    black_box(sink);
-    best / points as f64 * 1e9
+/// One timed method: its name, the points one call solves, and the call.
+struct Method<'a> {
+    name: &'static str,
+    points: usize,
+    run: Box<dyn FnMut() -> f64 + 'a>,
 }
 
-fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let quick = args.iter().any(|a| a == "--quick");
-    let json = args.iter().any(|a| a == "--json");
+/// Best ns per point of each method over `reps` round-robin repetitions.
+fn time_round_robin(methods: &mut [Method], reps: usize) -> Vec<f64> {
+    let mut best = vec![f64::INFINITY; methods.len()];
+    let mut sink = 0.0;
+    for _ in 0..reps {
+        for (m, b) in methods.iter_mut().zip(best.iter_mut()) {
+            let t = Instant::now();
+            sink += (m.run)();
+            *b = b.min(t.elapsed().as_secs_f64() / m.points as f64 * 1e9);
+        }
+    }
+    black_box(sink);
+    best
+}
+
+fn solvers(quick: bool) -> Vec<(&'static str, f64)> {
     let points = if quick { 10_000 } else { 100_000 };
-    let reps = if quick { 3 } else { 5 };
+    let reps = if quick { 3 } else { 7 };
     let omegas = grid(points);
     let p = params();
-    let mut out = vec![compiled::Outputs::default(); points];
-    let compiled_ns = best_ns_per_point(reps, points, || {
-        compiled::sweep(&p, &omegas, &mut out);
-        out[points / 2].HTW.norm()
-    });
+    let prepared = compiled::Prepared::new(&p);
+    let mut scalar_out = vec![compiled::Outputs::default(); points];
+    let mut batched_out = vec![compiled::Outputs::default(); points];
     let mut solver = interpreter();
-    let interpreted_ns = best_ns_per_point(reps, points, || {
-        let mut x = vec![num_complex::Complex64::new(0.0, 0.0); solver.n()];
-        let mut acc = 0.0;
-        for &w in &omegas {
-            if solver.solve_dofs(w, &mut x).is_ok() {
-                acc += x[3].norm();
+    let mut dofs = vec![num_complex::Complex64::new(0.0, 0.0); solver.n()];
+    let dense = DenseLu::new(&p);
+    // The dense LU is slow; a tenth of the grid measures it as well.
+    let dense_points = points / 10;
+    let mut methods = [
+        Method {
+            name: "compiled",
+            points,
+            run: Box::new(|| {
+                compiled::sweep(&p, &omegas, &mut scalar_out);
+                scalar_out[points / 2].HTW.norm()
+            }),
+        },
+        Method {
+            name: "compiled_batched",
+            points,
+            run: Box::new(|| {
+                prepared.outputs_batched(&omegas, &mut batched_out);
+                batched_out[points / 2].HTW.norm()
+            }),
+        },
+        Method {
+            name: "interpreted",
+            points,
+            run: Box::new(|| {
+                let mut acc = 0.0;
+                for &w in &omegas {
+                    if solver.solve_dofs(w, &mut dofs).is_ok() {
+                        acc += dofs[3].norm();
+                    }
+                }
+                acc
+            }),
+        },
+        Method {
+            name: "nalgebra_lu",
+            points: dense_points,
+            run: Box::new(|| {
+                omegas[..dense_points]
+                    .iter()
+                    .filter_map(|&w| dense.solve(w))
+                    .map(|x| x[3].norm())
+                    .sum()
+            }),
+        },
+    ];
+    let best = time_round_robin(&mut methods, reps);
+    methods.iter().map(|m| m.name).zip(best).collect()
+}
+
+/// One study sweep in this process: its JSON row.
+fn study_row(parallel: bool, quick: bool, output: Option<&str>) -> Result<Value, String> {
+    let grid = if quick {
+        StudyGrid::new(19, 1_000)
+    } else {
+        StudyGrid::full()
+    };
+    let mut sink: Box<dyn Write> = match output {
+        Some(path) => Box::new(std::io::BufWriter::new(
+            std::fs::File::create(path).map_err(|e| format!("{path}: {e}"))?,
+        )),
+        None => Box::new(std::io::sink()),
+    };
+    let t = Instant::now();
+    study::sweep(&grid, parallel, &mut sink).map_err(|e| e.to_string())?;
+    let seconds = t.elapsed().as_secs_f64();
+    let threads = if parallel {
+        rayon::current_num_threads()
+    } else {
+        1
+    };
+    Ok(json!({
+        "method": if parallel { "study_rayon" } else { "study_1core" },
+        "ns_per_point": seconds * 1e9 / grid.points() as f64,
+        "seconds": seconds,
+        "threads": threads,
+        "points": grid.points(),
+        "angles": grid.angles_deg.len(),
+        "freqs": grid.freqs_hz.len(),
+        "peak_rss_mb": study::peak_rss_bytes().map(|b| b as f64 / 1048576.0),
+    }))
+}
+
+/// Runs `havoc-bench study ...` as a child process and reads its row.
+fn study_in_child(parallel: bool, quick: bool) -> Result<Value, String> {
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let mut cmd = Command::new(exe);
+    cmd.arg("study");
+    if parallel {
+        cmd.arg("--parallel");
+    }
+    if quick {
+        cmd.arg("--quick");
+    }
+    let out = cmd.output().map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr).into_owned());
+    }
+    serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let has = |flag: &str| args.iter().any(|a| a == flag);
+    let (quick, json) = (has("--quick"), has("--json"));
+    if args.first().map(String::as_str) == Some("study") {
+        let output = args
+            .iter()
+            .position(|a| a == "--output")
+            .and_then(|i| args.get(i + 1))
+            .map(String::as_str);
+        return match study_row(has("--parallel"), quick, output) {
+            Ok(row) => {
+                println!("{row}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("havoc-bench study: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
+
+    let rows = solvers(quick);
+    let mut studies = Vec::new();
+    for parallel in [false, true] {
+        match study_in_child(parallel, quick) {
+            Ok(row) => studies.push(row),
+            Err(e) => {
+                eprintln!("havoc-bench: the study sweep failed: {e}");
+                return ExitCode::FAILURE;
             }
         }
-        acc
-    });
-    let dense = DenseLu::new(&p);
-    let dense_points = points / 10;
-    let nalgebra_ns = best_ns_per_point(reps, dense_points, || {
-        omegas[..dense_points]
-            .iter()
-            .filter_map(|&w| dense.solve(w))
-            .map(|x| x[3].norm())
-            .sum()
-    });
-    let rows = [
-        ("compiled", compiled_ns),
-        ("interpreted", interpreted_ns),
-        ("nalgebra_lu", nalgebra_ns),
-    ];
+    }
+    let flops = compiled::FLOPS_PER_POINT as f64;
+    let peak = havoc_bench::peak_gflops();
+    let ns = |name: &str| rows.iter().find(|r| r.0 == name).map_or(f64::NAN, |r| r.1);
+    let limit_ns = flops / peak;
     if json {
-        for (m, ns) in rows {
-            println!("{}", serde_json::json!({"method": m, "ns_per_point": ns}));
+        for (m, ns) in &rows {
+            println!("{}", json!({"method": m, "ns_per_point": ns}));
         }
-    } else {
-        println!("hand8_isolator_dva, beta = 135 deg, 1-500 Hz, {points} points (best of {reps})");
-        for (m, ns) in rows {
-            println!("  {m:<12} {ns:>10.1} ns/point");
+        for row in &studies {
+            println!("{row}");
         }
-        let flops = compiled::FLOPS_PER_POINT as f64;
         println!(
-            "generated solver: {flops} flops per point -> {:.2} GFLOP/s achieved by `compiled`",
-            flops / compiled_ns
+            "{}",
+            json!({
+                "method": "arithmetic_limit",
+                "ns_per_point": limit_ns,
+                "flops_per_point": compiled::FLOPS_PER_POINT,
+                "peak_gflops": peak,
+                "instruction_set": havoc_core::lanes::instruction_set(),
+            })
+        );
+        return ExitCode::SUCCESS;
+    }
+    let points = if quick { 10_000 } else { 100_000 };
+    println!("hand8_isolator_dva, beta = 135 deg, 1-500 Hz, {points} points (best of round-robin repetitions)");
+    let nalgebra = ns("nalgebra_lu");
+    for (m, ns) in &rows {
+        println!(
+            "  {m:<18} {ns:>9.1} ns/point  {:>7.1}x nalgebra_lu",
+            nalgebra / ns
         );
     }
+    println!(
+        "generated solver: {flops} flops per point; peak of one core {peak:.1} GFLOP/s ({}), so the arithmetic limit is {limit_ns:.1} ns/point",
+        havoc_core::lanes::instruction_set()
+    );
+    for name in ["compiled", "compiled_batched"] {
+        println!(
+            "  {name:<18} {:>6.2} GFLOP/s, {:.2}x the limit",
+            flops / ns(name),
+            ns(name) / limit_ns
+        );
+    }
+    for row in &studies {
+        println!(
+            "{} ({} variants x {} angles x {} freqs, {} thread(s), output streamed): {:.3} s, {:.1} ns/point, peak RSS {:.1} MB",
+            row["method"].as_str().unwrap_or("?"),
+            study::VARIANTS.len(),
+            row["angles"],
+            row["freqs"],
+            row["threads"],
+            row["seconds"].as_f64().unwrap_or(f64::NAN),
+            row["ns_per_point"].as_f64().unwrap_or(f64::NAN),
+            row["peak_rss_mb"].as_f64().unwrap_or(f64::NAN),
+        );
+    }
+    ExitCode::SUCCESS
 }

@@ -17,7 +17,7 @@ pub struct Generated {
     pub slots: usize,
     /// Fill-in slots.
     pub fill: usize,
-    /// Real floating-point operations per frequency point.
+    /// Real floating-point operations per frequency point (exact, as emitted).
     pub flops: usize,
     /// The elimination order (DOF names).
     pub order: Vec<String>,
@@ -217,10 +217,9 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
         let sk = format_ident!("s{}", k);
         let r = format_ident!("r{}", k);
         factor.push(quote! {
-            if !::havoc_core::pivot_ok(#d, #sk) {
+            let Some(#r) = ::havoc_core::checked_recip(#d, #sk) else {
                 return self.solve_dense(w);
-            }
-            let #r = #d.inv();
+            };
         });
         for (ik, row_updates) in &plan.updates[k] {
             let (lid, aik) = (l(*ik), a(*ik));
@@ -322,11 +321,25 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
             quote!(- Complex64::new(#re, #im) * x[#i])
         })
         .collect();
+    let kernel = crate::batched::kernel(
+        &plan,
+        &crate::batched::Layout {
+            zk: &zk_at,
+            zm: &zm_at,
+            zc: &zc_at,
+            bk: &bk_at,
+            bc: &bc_at,
+            oc: &oc_at,
+        },
+        n_out,
+    );
+    let (lane_dofs, lane_outputs) = (&kernel.dofs, &kernel.outputs);
+    let lane_out_idents: Vec<Ident> = (0..n_out).map(|o| format_ident!("o{}", o)).collect();
     let dof_names = &eqs.dofs;
-    let flops = plan.flops();
+    let flops = kernel.flops;
     let order_names: Vec<String> = plan.order.iter().map(|&i| eqs.dofs[i].clone()).collect();
     let module_doc = format!(
-        "Compiled model `{}`: {} DOFs ({}), {} outputs. Elimination order {}; {} slots ({} fill-in), about {} flops per frequency point.",
+        "Compiled model `{}`: {} DOFs ({}), {} outputs. Elimination order {}; {} slots ({} fill-in), {} flops per frequency point.",
         model.name,
         n,
         dof_names.join(", "),
@@ -364,8 +377,12 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
             pub const OUTPUT_NAMES: [&str; #n_out] = [#(#out_names),*];
             /// Settable parameter names, in the order of [`Params::to_array`].
             pub const PARAM_NAMES: [&str; #n_params] = [#(#field_names),*];
-            /// Real floating-point operations per frequency point of [`Prepared::response`].
+            /// Real floating-point operations per frequency point of the solver
+            /// (assembly, pivot tests, factor, solve and outputs, a division
+            /// counting one), exactly as the batched kernel performs them.
             pub const FLOPS_PER_POINT: usize = #flops;
+            /// Frequencies per pass of the batched kernel.
+            pub const LANES: usize = ::havoc_core::lanes::LANES;
 
             /// The model's settable parameters, in SI units.
             #[derive(Clone, Copy, Debug, PartialEq)]
@@ -511,11 +528,89 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
                 /// Output ratios and the input force at ω.
                 #[inline]
                 pub fn outputs(&self, w: f64) -> Outputs {
-                    let x = self.response(w);
+                    self.outputs_of(w, &self.response(w))
+                }
+
+                /// Output ratios and the input force at ω from the DOF responses `x` there.
+                #[inline]
+                pub fn outputs_of(&self, w: f64, x: &[Complex64; #n]) -> Outputs {
                     Outputs {
                         #(#out_idents: #out_exprs,)*
                         input_force: Complex64::new(self.kbb, w * self.cbb) #(#force_terms)*,
                     }
+                }
+
+                /// DOF responses at [`LANES`] frequencies; clears `ok` in every
+                /// lane where a pivot of the plan is not safe.
+                #[inline(always)]
+                fn dofs_lanes(
+                    &self,
+                    w: &::havoc_core::lanes::Real,
+                    ok: &mut [bool; LANES],
+                ) -> [::havoc_core::lanes::CLanes; #n] {
+                    use ::havoc_core::lanes::{self as ln, CLanes};
+                    #lane_dofs
+                }
+
+                /// Outputs at up to [`LANES`] frequencies (`out.len()` of them);
+                /// lanes with an unsafe pivot are redone by the pivoting scalar path.
+                #[inline(always)]
+                fn outputs_lanes(&self, w: &::havoc_core::lanes::Real, out: &mut [Outputs]) {
+                    use ::havoc_core::lanes::{self as ln, CLanes};
+                    let mut ok = [true; LANES];
+                    let x = self.dofs_lanes(w, &mut ok);
+                    #lane_outputs
+                        for (l, o) in out.iter_mut().enumerate() {
+                            *o = if ok[l] {
+                                Outputs {
+                                    #(#out_idents: #lane_out_idents.lane(l),)*
+                                    input_force: force.lane(l),
+                                }
+                            } else {
+                                self.outputs(w[l])
+                            };
+                    }
+                }
+
+                /// DOF responses at up to [`LANES`] frequencies (`out.len()` of them).
+                #[inline(always)]
+                fn responses_lanes(&self, w: &::havoc_core::lanes::Real, out: &mut [[Complex64; #n]]) {
+                    let mut ok = [true; LANES];
+                    let x = self.dofs_lanes(w, &mut ok);
+                    for (l, o) in out.iter_mut().enumerate() {
+                        *o = if ok[l] {
+                            ::core::array::from_fn(|i| x[i].lane(l))
+                        } else {
+                            self.response(w[l])
+                        };
+                    }
+                }
+
+                /// Outputs at every ω of `omegas` into `out` (as many as both
+                /// hold), [`LANES`] frequencies per pass of the structure-of-arrays
+                /// kernel, compiled for the widest SIMD unit this CPU has. Equal to
+                /// [`Prepared::outputs`] at each ω to rounding; never allocates.
+                pub fn outputs_batched(&self, omegas: &[f64], out: &mut [Outputs]) {
+                    let len = omegas.len().min(out.len());
+                    let (omegas, out) = (&omegas[..len], &mut out[..len]);
+                    ::havoc_core::lanes::dispatch(#[inline(always)] || {
+                        for (w, o) in omegas.chunks(LANES).zip(out.chunks_mut(LANES)) {
+                            self.outputs_lanes(&::havoc_core::lanes::padded(w), o);
+                        }
+                    })
+                }
+
+                /// DOF responses at every ω of `omegas` into `out` (as many as both
+                /// hold), batched like [`Prepared::outputs_batched`]; NaN where Z(ω)
+                /// is singular.
+                pub fn responses_batched(&self, omegas: &[f64], out: &mut [[Complex64; #n]]) {
+                    let len = omegas.len().min(out.len());
+                    let (omegas, out) = (&omegas[..len], &mut out[..len]);
+                    ::havoc_core::lanes::dispatch(#[inline(always)] || {
+                        for (w, o) in omegas.chunks(LANES).zip(out.chunks_mut(LANES)) {
+                            self.responses_lanes(&::havoc_core::lanes::padded(w), o);
+                        }
+                    })
                 }
             }
 
@@ -539,11 +634,13 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
                 }
 
                 fn solve_outputs(&mut self, omega: f64, outputs: &mut [Complex64]) -> bool {
-                    if self.try_response(omega).is_none() {
-                        return false;
+                    match self.try_response(omega) {
+                        Some(x) => {
+                            outputs.copy_from_slice(&self.outputs_of(omega, &x).to_array());
+                            true
+                        }
+                        None => false,
                     }
-                    outputs.copy_from_slice(&self.outputs(omega).to_array());
-                    true
                 }
             }
 
@@ -562,13 +659,19 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
                 outputs(p, omega).impedance(omega)
             }
 
-            /// Outputs at every ω of `omegas` into `out` (as many as both hold);
-            /// prepares once, never allocates.
+            /// Outputs at every ω of `omegas` into `out` (as many as both hold),
+            /// one frequency at a time; prepares once, never allocates.
             pub fn sweep(p: &Params, omegas: &[f64], out: &mut [Outputs]) {
                 let prepared = Prepared::new(p);
                 for (w, o) in omegas.iter().zip(out.iter_mut()) {
                     *o = prepared.outputs(*w);
                 }
+            }
+
+            /// [`sweep`] through the batched SIMD kernel
+            /// ([`Prepared::outputs_batched`]); never allocates.
+            pub fn sweep_batched(p: &Params, omegas: &[f64], out: &mut [Outputs]) {
+                Prepared::new(p).outputs_batched(omegas, out);
             }
         }
     };

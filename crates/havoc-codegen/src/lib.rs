@@ -8,6 +8,7 @@
 //! serves `cargo xtask codegen`, which formats the same tokens.
 #![forbid(unsafe_code)]
 
+mod batched;
 mod emit;
 mod expand;
 

@@ -9,6 +9,7 @@
 #![forbid(unsafe_code)]
 
 pub mod dense;
+pub mod lanes;
 pub mod math;
 pub mod wh;
 
@@ -40,4 +41,17 @@ pub const PIVOT_TOLERANCE_SQ: f64 = 1e-20;
 pub fn pivot_ok(pivot: Complex64, scale_sq: f64) -> bool {
     let p = pivot.norm_sqr();
     p.is_finite() && p > PIVOT_TOLERANCE_SQ * scale_sq
+}
+
+/// 1 / pivot, or None where [`pivot_ok`] rejects the pivot. One division:
+/// conj(pivot) / |pivot|², with |pivot|² shared with the test.
+#[inline(always)]
+pub fn checked_recip(pivot: Complex64, scale_sq: f64) -> Option<Complex64> {
+    let p = pivot.norm_sqr();
+    if p.is_finite() && p > PIVOT_TOLERANCE_SQ * scale_sq {
+        let r = 1.0 / p;
+        Some(Complex64::new(pivot.re * r, -(pivot.im * r)))
+    } else {
+        None
+    }
 }

@@ -1,0 +1,194 @@
+//! The structure-of-arrays kernel: the elimination plan unrolled over
+//! `havoc_core::lanes::CLanes`, so one pass solves `LANES` frequencies, and the
+//! exact count of the real floating-point operations it performs.
+
+use proc_macro2::{Ident, TokenStream};
+use quote::{format_ident, quote};
+
+use havoc_model::plan::Plan;
+
+/// Where each structural entry lives in the packed ω-independent arrays of
+/// `Prepared` (None: structurally zero).
+pub struct Layout<'a> {
+    /// K per plan slot.
+    pub zk: &'a [Option<usize>],
+    /// M per plan slot.
+    pub zm: &'a [Option<usize>],
+    /// C per plan slot.
+    pub zc: &'a [Option<usize>],
+    /// kb per DOF (original order).
+    pub bk: &'a [Option<usize>],
+    /// cb per DOF (original order).
+    pub bc: &'a [Option<usize>],
+    /// Output coefficients, output-major over the DOFs.
+    pub oc: &'a [Option<usize>],
+}
+
+/// The kernel's statements and their cost.
+pub struct Kernel {
+    /// Body of `fn dofs_lanes(&self, w: &Real, ok: &mut [bool; LANES]) -> [CLanes; N]`.
+    pub dofs: TokenStream,
+    /// Statements computing the outputs `o0..` and the input force `force` from `x: [CLanes; N]`.
+    pub outputs: TokenStream,
+    /// Real floating-point operations per frequency point, factor, solve and
+    /// outputs together (a division counts one).
+    pub flops: usize,
+}
+
+// Costs of the lane operations, per lane, as havoc_core::lanes implements them.
+const MUL: usize = 6;
+const SUB_MUL: usize = 8;
+const NORM: usize = 3;
+const ADD_NORM: usize = 4;
+const RECIP_CHECKED: usize = 7;
+
+/// Generates the kernel for a plan.
+pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
+    let n = plan.n;
+    let mut flops = 1; // ω²
+    let a = |s: usize| format_ident!("a{}", s);
+    let real_part = |k: Option<usize>, m: Option<usize>, flops: &mut usize| match (k, m) {
+        (Some(k), Some(m)) => {
+            *flops += 2;
+            quote!(ln::k_minus_xm(self.zk[#k], self.zm[#m], &w2))
+        }
+        (Some(k), None) => quote!(ln::splat(self.zk[#k])),
+        (None, Some(m)) => {
+            *flops += 1;
+            quote!(ln::neg_scale(&w2, self.zm[#m]))
+        }
+        (None, None) => quote!(ln::splat(0.0)),
+    };
+    let damping_part = |c: Option<usize>, field: Ident, flops: &mut usize| match c {
+        Some(c) => {
+            *flops += 1;
+            quote!(ln::scale(w, self.#field[#c]))
+        }
+        None => quote!(ln::splat(0.0)),
+    };
+
+    let mut dofs = quote! {
+        let w2 = ln::mul(w, w);
+    };
+    for s in 0..plan.slots.len() {
+        let re = real_part(at.zk[s], at.zm[s], &mut flops);
+        let im = damping_part(at.zc[s], format_ident!("zc"), &mut flops);
+        let id = a(s);
+        dofs.extend(quote!(let mut #id = CLanes::new(#re, #im);));
+    }
+    // Column scales before elimination, for the pivot test.
+    for k in 0..n {
+        let sk = format_ident!("s{}", k);
+        let d = a(plan.diag[k]);
+        dofs.extend(quote!(let mut #sk = #d.norm_sqr();));
+        flops += NORM;
+        for &(_, s) in &plan.columns[k] {
+            let x = a(s);
+            dofs.extend(quote!(#x.add_norm_sqr_to(&mut #sk);));
+            flops += ADD_NORM;
+        }
+    }
+    // Right-hand side; then the factorisation with the forward and diagonal
+    // substitution of each column interleaved right after it, which gives the
+    // CPU independent work beside the chain of pivots. Only entries of y that
+    // can be nonzero are touched.
+    let y = |k: usize| format_ident!("y{}", k);
+    let mut nonzero: Vec<bool> = plan
+        .order
+        .iter()
+        .map(|&i| at.bk[i].is_some() || at.bc[i].is_some())
+        .collect();
+    for (k, &i) in plan.order.iter().enumerate() {
+        let re = at.bk[i].map_or(quote!(ln::splat(0.0)), |j| quote!(ln::splat(self.bk[#j])));
+        let im = damping_part(at.bc[i], format_ident!("bc"), &mut flops);
+        let id = y(k);
+        dofs.extend(quote!(let mut #id = CLanes::new(#re, #im);));
+    }
+    let l = |s: usize| format_ident!("l{}", s);
+    for k in 0..n {
+        let (d, sk, rk) = (
+            a(plan.diag[k]),
+            format_ident!("s{}", k),
+            format_ident!("r{}", k),
+        );
+        dofs.extend(quote!(let #rk = #d.recip_checked(&#sk, ok);));
+        flops += RECIP_CHECKED;
+        for (ik, row_updates) in &plan.updates[k] {
+            let (lid, aik) = (l(*ik), a(*ik));
+            dofs.extend(quote!(let #lid = #aik.mul(&#rk);));
+            flops += MUL;
+            for &(ij, jk) in row_updates {
+                let (aij, ajk) = (a(ij), a(jk));
+                dofs.extend(quote!(#aij.sub_mul(&#lid, &#ajk);));
+                flops += SUB_MUL;
+            }
+        }
+        // y_k is final here: every column before k has updated it.
+        if nonzero[k] {
+            for &(i, s) in &plan.columns[k] {
+                let (yi, yk, ls) = (y(i), y(k), l(s));
+                dofs.extend(quote!(#yi.sub_mul(&#ls, &#yk);));
+                flops += SUB_MUL;
+                nonzero[i] = true;
+            }
+            let yk = y(k);
+            dofs.extend(quote!(#yk.mul_assign(&#rk);));
+            flops += MUL;
+        }
+    }
+    for k in (0..n).rev() {
+        for &(i, s) in &plan.columns[k] {
+            if nonzero[i] {
+                let (yi, yk, ls) = (y(i), y(k), l(s));
+                dofs.extend(quote!(#yk.sub_mul(&#ls, &#yi);));
+                flops += SUB_MUL;
+                nonzero[k] = true;
+            }
+        }
+    }
+    let mut pos = vec![0; n];
+    for (k, &i) in plan.order.iter().enumerate() {
+        pos[i] = k;
+    }
+    let result = (0..n).map(|i| y(pos[i]));
+    dofs.extend(quote!([#(#result),*]));
+
+    // Outputs: real combinations of the DOFs; the input force
+    // (kbb + iω cbb) − Σ (kb + iω cb)ᵢ xᵢ.
+    let mut outputs = TokenStream::new();
+    for o in 0..n_out {
+        let id = format_ident!("o{}", o);
+        let terms: Vec<(usize, usize)> = (0..n)
+            .filter_map(|i| at.oc[o * n + i].map(|j| (i, j)))
+            .collect();
+        match terms.split_first() {
+            None => outputs.extend(quote!(let #id = CLanes::ZERO;)),
+            Some((&(i, j), rest)) => {
+                outputs.extend(quote!(let mut #id = CLanes::scaled(&x[#i], self.oc[#j]);));
+                flops += 2;
+                for &(i, j) in rest {
+                    outputs.extend(quote!(#id.add_scaled(&x[#i], self.oc[#j]);));
+                    flops += 4;
+                }
+            }
+        }
+    }
+    flops += 1;
+    outputs.extend(quote! {
+        let mut force = CLanes::new(ln::splat(self.kbb), ln::scale(w, self.cbb));
+    });
+    for i in 0..n {
+        if at.bk[i].is_none() && at.bc[i].is_none() {
+            continue;
+        }
+        let re = at.bk[i].map_or(quote!(ln::splat(0.0)), |j| quote!(ln::splat(self.bk[#j])));
+        let im = damping_part(at.bc[i], format_ident!("bc"), &mut flops);
+        outputs.extend(quote!(force.sub_mul(&CLanes::new(#re, #im), &x[#i]);));
+        flops += SUB_MUL;
+    }
+    Kernel {
+        dofs,
+        outputs,
+        flops,
+    }
+}
