@@ -38,8 +38,6 @@ pub struct Kernel {
 // Costs of the lane operations, per lane, as havoc_core::lanes implements them.
 const MUL: usize = 6;
 const SUB_MUL: usize = 8;
-const NORM: usize = 3;
-const ADD_NORM: usize = 4;
 const RECIP_CHECKED: usize = 7;
 
 /// Generates the kernel for a plan.
@@ -76,17 +74,13 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
         let id = a(s);
         dofs.extend(quote!(let mut #id = CLanes::new(#re, #im);));
     }
-    // Column scales before elimination, for the pivot test.
+    // The pivot test's column scales: the bound A + ω²(B + ω²C) of
+    // Σ|entry|² prepared per parameter set (see `scale_bounds`), 4 flops a column
+    // instead of 3 to 4 per entry.
     for k in 0..n {
         let sk = format_ident!("s{}", k);
-        let d = a(plan.diag[k]);
-        dofs.extend(quote!(let mut #sk = #d.norm_sqr();));
-        flops += NORM;
-        for &(_, s) in &plan.columns[k] {
-            let x = a(s);
-            dofs.extend(quote!(#x.add_norm_sqr_to(&mut #sk);));
-            flops += ADD_NORM;
-        }
+        dofs.extend(quote!(let #sk = ln::quadratic(self.scale_a[#k], self.scale_b[#k], self.scale_c[#k], &w2);));
+        flops += 4;
     }
     // Right-hand side; then the factorisation with the forward and diagonal
     // substitution of each column interleaved right after it, which gives the
@@ -191,4 +185,36 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
         outputs,
         flops,
     }
+}
+
+/// Statements of `Prepared::new` that fill `p.scale_a`, `p.scale_b`,
+/// `p.scale_c`: for each column of the plan, Σ over its entries (diagonal and
+/// below, before elimination) of k², 2|k||m| + c², m², so that
+/// A + x(B + xC) ≥ Σ |k − x m + i√x c|² at x = ω². The bound is exact unless
+/// an entry's stiffness and inertia cancel, so the pivot test can only be
+/// stricter than with the exact scale; a stricter test sends a lane to the
+/// pivoting path, which is exact too.
+pub fn scale_bounds(plan: &Plan, at: &Layout) -> TokenStream {
+    let mut out = TokenStream::new();
+    for k in 0..plan.n {
+        let slots = std::iter::once(plan.diag[k]).chain(plan.columns[k].iter().map(|&(_, s)| s));
+        for s in slots {
+            let kk = at.zk[s].map(|i| quote!(p.zk[#i]));
+            let mm = at.zm[s].map(|i| quote!(p.zm[#i]));
+            let cc = at.zc[s].map(|i| quote!(p.zc[#i]));
+            if let Some(kk) = &kk {
+                out.extend(quote!(p.scale_a[#k] += #kk * #kk;));
+            }
+            if let (Some(kk), Some(mm)) = (&kk, &mm) {
+                out.extend(quote!(p.scale_b[#k] += 2.0 * (#kk).abs() * (#mm).abs();));
+            }
+            if let Some(cc) = &cc {
+                out.extend(quote!(p.scale_b[#k] += #cc * #cc;));
+            }
+            if let Some(mm) = &mm {
+                out.extend(quote!(p.scale_c[#k] += #mm * #mm;));
+            }
+        }
+    }
+    out
 }

@@ -334,6 +334,17 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
         n_out,
     );
     let (lane_dofs, lane_outputs) = (&kernel.dofs, &kernel.outputs);
+    let scale_bounds = crate::batched::scale_bounds(
+        &plan,
+        &crate::batched::Layout {
+            zk: &zk_at,
+            zm: &zm_at,
+            zc: &zc_at,
+            bk: &bk_at,
+            bc: &bc_at,
+            oc: &oc_at,
+        },
+    );
     let lane_out_idents: Vec<Ident> = (0..n_out).map(|o| format_ident!("o{}", o)).collect();
     let dof_names = &eqs.dofs;
     let flops = kernel.flops;
@@ -480,13 +491,17 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
                 oc: [f64; #noc],
                 kbb: f64,
                 cbb: f64,
+                // Per column of the plan: the pivot test's scale bound A + ω²(B + ω²C).
+                scale_a: [f64; #n],
+                scale_b: [f64; #n],
+                scale_c: [f64; #n],
             }
 
             impl Prepared {
                 /// Evaluates everything that does not depend on ω.
                 pub fn new(__p: &Params) -> Prepared {
                     #(#bindings)*
-                    Prepared {
+                    let mut p = Prepared {
                         zk: [#(#zk_v),*],
                         zm: [#(#zm_v),*],
                         zc: [#(#zc_v),*],
@@ -495,12 +510,24 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
                         oc: [#(#oc_v),*],
                         kbb: #kbb_tok,
                         cbb: #cbb_tok,
-                    }
+                        scale_a: [0.0; #n],
+                        scale_b: [0.0; #n],
+                        scale_c: [0.0; #n],
+                    };
+                    #scale_bounds
+                    p
                 }
 
                 /// DOF responses per unit input motion at ω (rad/s), or None if Z(ω) is singular.
                 #[inline]
                 pub fn try_response(&self, w: f64) -> Option<[Complex64; #n]> {
+                    self.try_response_inline(w)
+                }
+
+                /// [`Prepared::try_response`], always inlined: [`sweep`] compiles it
+                /// inside the CPU dispatch.
+                #[inline(always)]
+                fn try_response_inline(&self, w: f64) -> Option<[Complex64; #n]> {
                     let w2 = w * w;
                     #(#assemble)*
                     #(#scales)*
@@ -663,9 +690,16 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
             /// one frequency at a time; prepares once, never allocates.
             pub fn sweep(p: &Params, omegas: &[f64], out: &mut [Outputs]) {
                 let prepared = Prepared::new(p);
-                for (w, o) in omegas.iter().zip(out.iter_mut()) {
-                    *o = prepared.outputs(*w);
-                }
+                // Scalar code too gains from the wider instruction sets (three-operand
+                // forms, 32 registers with AVX-512).
+                ::havoc_core::lanes::dispatch(#[inline(always)] || {
+                    for (w, o) in omegas.iter().zip(out.iter_mut()) {
+                        let x = prepared
+                            .try_response_inline(*w)
+                            .unwrap_or([Complex64::new(f64::NAN, f64::NAN); #n]);
+                        *o = prepared.outputs_of(*w, &x);
+                    }
+                })
             }
 
             /// [`sweep`] through the batched SIMD kernel

@@ -86,6 +86,12 @@ pub fn k_minus_xm(k: f64, m: f64, x: &Real) -> Real {
     core::array::from_fn(|l| k - x[l] * m)
 }
 
+/// `a + x (b + x c)` per lane.
+#[inline(always)]
+pub fn quadratic(a: f64, b: f64, c: f64, x: &Real) -> Real {
+    core::array::from_fn(|l| a + x[l] * (b + x[l] * c))
+}
+
 /// `-x * m` per lane.
 #[inline(always)]
 pub fn neg_scale(x: &Real, m: f64) -> Real {
@@ -182,7 +188,8 @@ impl CLanes {
     }
 
     /// 1 / self per lane, clearing `ok` in every lane where the pivot is not
-    /// safe by [`crate::pivot_ok`]'s rule against the column's `scale_sq`.
+    /// safe by [`crate::pivot_ok`]'s rule against `scale_sq`, the column's
+    /// squared scale or an upper bound of it.
     #[inline(always)]
     pub fn recip_checked(&self, scale_sq: &Real, ok: &mut [bool; LANES]) -> CLanes {
         let mut out = CLanes::ZERO;
