@@ -198,16 +198,12 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
         let id = a(s);
         assemble.push(quote!(let mut #id = Complex64::new(#re, #im);));
     }
-    // Column scales before elimination, for the pivot test.
+    // The pivot test's column scales: the bound prepared per parameter set, as
+    // in the batched kernel (see `batched::scale_bounds`).
     let mut scales = Vec::new();
     for k in 0..n {
         let id = format_ident!("s{}", k);
-        let d = a(plan.diag[k]);
-        let rest = plan.columns[k].iter().map(|&(_, s)| {
-            let x = a(s);
-            quote!(+ #x.norm_sqr())
-        });
-        scales.push(quote!(let #id = #d.norm_sqr() #(#rest)*;));
+        scales.push(quote!(let #id = self.scale_a[#k] + w2 * (self.scale_b[#k] + w2 * self.scale_c[#k]);));
     }
     // Factorisation.
     let l = |s: usize| format_ident!("l{}", s);
@@ -321,30 +317,17 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
             quote!(- Complex64::new(#re, #im) * x[#i])
         })
         .collect();
-    let kernel = crate::batched::kernel(
-        &plan,
-        &crate::batched::Layout {
-            zk: &zk_at,
-            zm: &zm_at,
-            zc: &zc_at,
-            bk: &bk_at,
-            bc: &bc_at,
-            oc: &oc_at,
-        },
-        n_out,
-    );
+    let layout = crate::batched::Layout {
+        zk: &zk_at,
+        zm: &zm_at,
+        zc: &zc_at,
+        bk: &bk_at,
+        bc: &bc_at,
+        oc: &oc_at,
+    };
+    let kernel = crate::batched::kernel(&plan, &layout, n_out);
     let (lane_dofs, lane_outputs) = (&kernel.dofs, &kernel.outputs);
-    let scale_bounds = crate::batched::scale_bounds(
-        &plan,
-        &crate::batched::Layout {
-            zk: &zk_at,
-            zm: &zm_at,
-            zc: &zc_at,
-            bk: &bk_at,
-            bc: &bc_at,
-            oc: &oc_at,
-        },
-    );
+    let scale_bounds = crate::batched::scale_bounds(&plan, &layout);
     let lane_out_idents: Vec<Ident> = (0..n_out).map(|o| format_ident!("o{}", o)).collect();
     let dof_names = &eqs.dofs;
     let flops = kernel.flops;

@@ -29,14 +29,28 @@ pub struct Plan {
     pub updates: Vec<Vec<RowUpdates>>,
     /// How many slots are fill-in (structurally zero in Z but not in L).
     pub fill: usize,
+    /// Height of the elimination tree: the longest chain of pivots that
+    /// must wait for one another, which bounds the latency of one solve.
+    pub height: usize,
 }
+
+/// Up to this many unknowns the plan is ordered by [`min_fill_low_height`];
+/// larger patterns use plain minimum degree, whose cost does not grow with
+/// the square of the degrees.
+const MIN_FILL_LIMIT: usize = 256;
 
 impl Plan {
     /// Plans the factorisation of a symmetric pattern (`pattern[i][j]` true
-    /// where Z may be nonzero), ordering by minimum degree.
+    /// where Z may be nonzero): least fill first, then the shortest chain of
+    /// dependent pivots (see [`min_fill_low_height`]); minimum degree for
+    /// large patterns.
     pub fn new(pattern: &[Vec<bool>]) -> Plan {
         let n = pattern.len();
-        let order = minimum_degree(pattern);
+        let order = if n <= MIN_FILL_LIMIT {
+            min_fill_low_height(pattern)
+        } else {
+            minimum_degree(pattern)
+        };
         let mut pos = vec![0; n];
         for (k, &i) in order.iter().enumerate() {
             pos[i] = k;
@@ -76,6 +90,14 @@ impl Plan {
             }
         }
         let diag = (0..n).map(|k| slot_of[k][k]).collect();
+        // Level of each pivot: one more than the deepest pivot that updates it.
+        let mut level = vec![1usize; n];
+        for k in 0..n {
+            for i in (k + 1..n).filter(|&i| lower[i][k]) {
+                level[i] = level[i].max(level[k] + 1);
+            }
+        }
+        let height = level.iter().copied().max().unwrap_or(0);
         let mut columns = Vec::with_capacity(n);
         let mut updates = Vec::with_capacity(n);
         for k in 0..n {
@@ -102,6 +124,7 @@ impl Plan {
             columns,
             updates,
             fill,
+            height,
         }
     }
 
@@ -124,6 +147,54 @@ impl Plan {
         let (m, a, d) = self.op_counts();
         6 * m + 2 * a + 9 * d + 6 * self.slots.len()
     }
+}
+
+/// Greedy ordering for small patterns: eliminate the vertex whose elimination
+/// adds the least fill; among those, the one whose pivot can be computed
+/// earliest (the lowest level in the elimination tree so far); then the lowest
+/// degree, then the lowest index (deterministic). On a chain this eliminates
+/// from both ends towards the middle, halving the chain of dependent pivots
+/// that minimum degree alone builds, at the same (zero) fill; independent
+/// frequencies are latency-bound exactly on that chain.
+fn min_fill_low_height(pattern: &[Vec<bool>]) -> Vec<usize> {
+    let n = pattern.len();
+    let mut adj: Vec<Vec<bool>> = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| i != j && (pattern[i][j] || pattern[j][i]))
+                .collect()
+        })
+        .collect();
+    let mut done = vec![false; n];
+    // The level a pivot would get if eliminated now, minus one.
+    let mut waits = vec![0usize; n];
+    let mut order = Vec::with_capacity(n);
+    for _ in 0..n {
+        let key = |v: usize| {
+            let nbrs: Vec<usize> = (0..n).filter(|&j| !done[j] && adj[v][j]).collect();
+            let fill: usize = nbrs
+                .iter()
+                .enumerate()
+                .map(|(a, &x)| nbrs[a + 1..].iter().filter(|&&y| !adj[x][y]).count())
+                .sum();
+            (fill, waits[v], nbrs.len(), v)
+        };
+        let Some(v) = (0..n).filter(|&i| !done[i]).min_by_key(|&i| key(i)) else {
+            break;
+        };
+        let nbrs: Vec<usize> = (0..n).filter(|&j| !done[j] && adj[v][j]).collect();
+        for &a in &nbrs {
+            waits[a] = waits[a].max(waits[v] + 1);
+            for &b in &nbrs {
+                if a != b {
+                    adj[a][b] = true;
+                }
+            }
+        }
+        done[v] = true;
+        order.push(v);
+    }
+    order
 }
 
 /// Greedy minimum-degree ordering of a symmetric pattern (ties by index, so
@@ -173,6 +244,39 @@ mod tests {
         let plan = Plan::new(&pattern);
         assert_eq!(plan.fill, 0);
         assert_eq!(plan.slots.len(), n + (n - 1));
+    }
+
+    #[test]
+    fn a_chain_is_eliminated_from_both_ends() {
+        // A path of 7: minimum degree alone would make a chain of 7 dependent
+        // pivots; from both ends inwards it is 4, still without fill.
+        let n: usize = 7;
+        let pattern: Vec<Vec<bool>> = (0..n)
+            .map(|i| (0..n).map(|j| i.abs_diff(j) <= 1).collect())
+            .collect();
+        let plan = Plan::new(&pattern);
+        assert_eq!((plan.fill, plan.height), (0, 4));
+        assert_eq!(plan.order, [0, 6, 1, 5, 2, 4, 3]);
+        let by_degree = minimum_degree(&pattern);
+        assert_eq!(by_degree, [0, 1, 2, 3, 4, 5, 6]);
+    }
+
+    #[test]
+    fn a_clique_hanging_off_a_chain_is_eliminated_beside_it() {
+        // 0-1-2-3 with a triangle {3, 4, 5} on 3: the triangle's members are
+        // simplicial, so they go beside the chain and the tree is 4 high, not 6.
+        let edges = [(0, 1), (1, 2), (2, 3), (3, 4), (3, 5), (4, 5)];
+        let n = 6;
+        let mut pattern = vec![vec![false; n]; n];
+        for (i, row) in pattern.iter_mut().enumerate() {
+            row[i] = true;
+        }
+        for (a, b) in edges {
+            pattern[a][b] = true;
+            pattern[b][a] = true;
+        }
+        let plan = Plan::new(&pattern);
+        assert_eq!((plan.fill, plan.height), (0, 4));
     }
 
     #[test]
