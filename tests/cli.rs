@@ -220,6 +220,17 @@ fn check_and_info_describe_the_model() {
     assert_eq!(run.code, 0, "{}", run.stderr);
     assert!(run.stdout.contains("180 deg"), "{}", run.stdout);
     assert!(run.stdout.contains("undamped natural frequencies"));
+    // By hand: the leaves xq, xr and the simplicial ux first (level 1), then xf
+    // and uy (2), xw and th (3), xa last (4); a tree needs no fill.
+    assert!(
+        run.stdout
+            .contains("order   xq → xr → ux → xf → uy → xw → th → xa"),
+        "{}",
+        run.stdout
+    );
+    assert!(run
+        .stdout
+        .contains("18 slots (0 fill-in), elimination tree height 4"));
     let missing = havoc(&["check", "/no/such/file.havoc"]);
     assert_eq!(missing.code, 2);
     assert!(missing.stderr.contains("cannot read /no/such/file.havoc"));

@@ -203,7 +203,9 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
     let mut scales = Vec::new();
     for k in 0..n {
         let id = format_ident!("s{}", k);
-        scales.push(quote!(let #id = self.scale_a[#k] + w2 * (self.scale_b[#k] + w2 * self.scale_c[#k]);));
+        scales.push(
+            quote!(let #id = self.scale_a[#k] + w2 * (self.scale_b[#k] + w2 * self.scale_c[#k]);),
+        );
     }
     // Factorisation.
     let l = |s: usize| format_ident!("l{}", s);

@@ -1,4 +1,5 @@
-//! `havoc info FILE`: DOFs, parameter values, undamped natural frequencies.
+//! `havoc info FILE`: DOFs, parameter values, the elimination plan, undamped
+//! natural frequencies.
 
 use std::io::Write;
 
@@ -68,6 +69,21 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
             p.format(v)
         )?;
     }
+    let plan = havoc_model::plan::Plan::new(&l.eqs.pattern());
+    let order: Vec<&str> = plan
+        .order
+        .iter()
+        .map(|&i| model.dofs[i].name.as_str())
+        .collect();
+    writeln!(out, "\nelimination plan (LDLᵀ of Z(ω)):")?;
+    writeln!(out, "  order   {}", order.join(" → "))?;
+    writeln!(
+        out,
+        "  {} slots ({} fill-in), elimination tree height {}",
+        plan.slots.len(),
+        plan.fill,
+        plan.height
+    )?;
     writeln!(out, "\nundamped natural frequencies:")?;
     match havoc::modal::undamped_modes(&num, &l.eqs.massless) {
         Ok(modes) => {
