@@ -44,8 +44,10 @@ impl StudyGrid {
     }
 }
 
-/// |HTW|, |HTF|, |HTU| of one variant at one angle over `omegas`, into `rows`.
-fn block(variant: usize, beta: f64, omegas: &[f64], rows: &mut [[f64; 3]]) {
+/// |HTW|, |HTF|, |HTU| of one variant at one angle over `omegas`, encoded as
+/// little-endian f64 triples into `bytes` (replacing what it held).
+fn block(variant: usize, beta: f64, omegas: &[f64], bytes: &mut Vec<u8>) {
+    bytes.clear();
     macro_rules! run {
         ($m:ident) => {{
             let p = $m::Params {
@@ -54,15 +56,14 @@ fn block(variant: usize, beta: f64, omegas: &[f64], rows: &mut [[f64; 3]]) {
             };
             let prepared = $m::Prepared::new(&p);
             let mut out = [$m::Outputs::default(); $m::LANES * 64];
-            for (w, r) in omegas
-                .chunks(out.len())
-                .zip(rows.chunks_mut($m::LANES * 64))
-            {
+            for w in omegas.chunks(out.len()) {
                 prepared.outputs_batched(w, &mut out);
-                for (o, r) in out.iter().zip(r.iter_mut()) {
+                for o in &out[..w.len()] {
                     // |z| as sqrt(|z|²): hypot's overflow guard is not needed
                     // for ratios of order one and costs more than the solve.
-                    *r = [o.HTW, o.HTF, o.HTU].map(|z| z.norm_sqr().sqrt());
+                    for z in [o.HTW, o.HTF, o.HTU] {
+                        bytes.extend_from_slice(&z.norm_sqr().sqrt().to_le_bytes());
+                    }
                 }
             }
         }};
@@ -71,14 +72,6 @@ fn block(variant: usize, beta: f64, omegas: &[f64], rows: &mut [[f64; 3]]) {
         0 => run!(hand8),
         1 => run!(hand8_isolator),
         _ => run!(hand8_isolator_dva),
-    }
-}
-
-/// Appends rows as little-endian f64 triples.
-fn encode(rows: &[[f64; 3]], bytes: &mut Vec<u8>) {
-    bytes.clear();
-    for v in rows.iter().flatten() {
-        bytes.extend_from_slice(&v.to_le_bytes());
     }
 }
 
@@ -95,25 +88,24 @@ pub fn sweep(grid: &StudyGrid, parallel: bool, sink: &mut impl Write) -> io::Res
     let tasks: Vec<(usize, f64)> = (0..VARIANTS.len())
         .flat_map(|v| grid.angles_deg.iter().map(move |a| (v, a.to_radians())))
         .collect();
-    let mut bytes = Vec::new();
     if parallel {
-        // Blocks are computed a window at a time and written in order.
+        // Blocks are computed a window at a time in parallel, then written in
+        // order; each slot keeps its buffer across windows.
         let window = 4 * rayon::current_num_threads();
-        let mut rows = vec![vec![[0.0; 3]; omegas.len()]; window];
+        let mut slots = vec![Vec::new(); window];
         for chunk in tasks.chunks(window) {
-            rows.par_iter_mut()
+            slots
+                .par_iter_mut()
                 .zip(chunk)
-                .for_each(|(r, &(v, beta))| block(v, beta, &omegas, r));
-            for r in &rows[..chunk.len()] {
-                encode(r, &mut bytes);
-                sink.write_all(&bytes)?;
+                .for_each(|(bytes, &(v, beta))| block(v, beta, &omegas, bytes));
+            for bytes in &slots[..chunk.len()] {
+                sink.write_all(bytes)?;
             }
         }
     } else {
-        let mut rows = vec![[0.0; 3]; omegas.len()];
+        let mut bytes = Vec::new();
         for &(v, beta) in &tasks {
-            block(v, beta, &omegas, &mut rows);
-            encode(&rows, &mut bytes);
+            block(v, beta, &omegas, &mut bytes);
             sink.write_all(&bytes)?;
         }
     }
