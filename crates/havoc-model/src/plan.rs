@@ -34,19 +34,28 @@ pub struct Plan {
     pub height: usize,
 }
 
-/// Up to this many unknowns the plan is ordered by [`min_fill_low_height`];
-/// larger patterns use plain minimum degree, whose cost does not grow with
-/// the square of the degrees.
-const MIN_FILL_LIMIT: usize = 256;
+/// Patterns are ordered by [`min_fill_low_height`] while its cost, about
+/// n · Σ degree², stays under this many steps (milliseconds); larger or denser
+/// ones by plain minimum degree, whose cost does not grow with the square of
+/// the degrees.
+const MIN_FILL_BUDGET: usize = 20_000_000;
 
 impl Plan {
     /// Plans the factorisation of a symmetric pattern (`pattern[i][j]` true
     /// where Z may be nonzero): least fill first, then the shortest chain of
     /// dependent pivots (see [`min_fill_low_height`]); minimum degree for
-    /// large patterns.
+    /// large or dense patterns.
     pub fn new(pattern: &[Vec<bool>]) -> Plan {
         let n = pattern.len();
-        let order = if n <= MIN_FILL_LIMIT {
+        let degree_sq: usize = (0..n)
+            .map(|i| {
+                let d = (0..n)
+                    .filter(|&j| j != i && (pattern[i][j] || pattern[j][i]))
+                    .count();
+                d * d
+            })
+            .sum();
+        let order = if n.saturating_mul(degree_sq + n) <= MIN_FILL_BUDGET {
             min_fill_low_height(pattern)
         } else {
             minimum_degree(pattern)
@@ -277,6 +286,17 @@ mod tests {
         }
         let plan = Plan::new(&pattern);
         assert_eq!((plan.fill, plan.height), (0, 4));
+    }
+
+    #[test]
+    fn a_large_dense_pattern_is_one_chain_without_fill() {
+        // 400 fully coupled unknowns (over the min-fill budget, so ordered by
+        // minimum degree): index order, no fill, every pivot waits for the last.
+        let n = 400;
+        let pattern = vec![vec![true; n]; n];
+        let plan = Plan::new(&pattern);
+        assert_eq!(plan.order, (0..n).collect::<Vec<_>>());
+        assert_eq!((plan.fill, plan.height), (0, n));
     }
 
     #[test]
