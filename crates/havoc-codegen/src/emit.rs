@@ -572,15 +572,17 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
                     let mut ok = [true; LANES];
                     let x = self.dofs_lanes(w, &mut ok);
                     #lane_outputs
-                        for (l, o) in out.iter_mut().enumerate() {
-                            *o = if ok[l] {
-                                Outputs {
-                                    #(#out_idents: #lane_out_idents.lane(l),)*
-                                    input_force: force.lane(l),
-                                }
-                            } else {
-                                self.outputs(w[l])
-                            };
+                    // A per-lane loop of unknown length: the forms with a fixed trip
+                    // count measured twice as slow (the kernel lost vectorisation).
+                    for (l, o) in out.iter_mut().enumerate() {
+                        *o = if ok[l] {
+                            Outputs {
+                                #(#out_idents: #lane_out_idents.lane(l),)*
+                                input_force: force.lane(l),
+                            }
+                        } else {
+                            self.outputs(w[l])
+                        };
                     }
                 }
 
