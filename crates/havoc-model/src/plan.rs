@@ -47,18 +47,12 @@ impl Plan {
     /// large or dense patterns.
     pub fn new(pattern: &[Vec<bool>]) -> Plan {
         let n = pattern.len();
-        let degree_sq: usize = (0..n)
-            .map(|i| {
-                let d = (0..n)
-                    .filter(|&j| j != i && (pattern[i][j] || pattern[j][i]))
-                    .count();
-                d * d
-            })
-            .sum();
+        let graph = EliminationGraph::new(pattern);
+        let degree_sq: usize = (0..n).map(|v| graph.neighbours(v).len().pow(2)).sum();
         let order = if n.saturating_mul(degree_sq + n) <= MIN_FILL_BUDGET {
-            min_fill_low_height(pattern)
+            min_fill_low_height(graph)
         } else {
-            minimum_degree(pattern)
+            minimum_degree(graph)
         };
         let mut pos = vec![0; n];
         for (k, &i) in order.iter().enumerate() {
@@ -158,86 +152,90 @@ impl Plan {
     }
 }
 
+/// The graph of a symmetric pattern as elimination proceeds: eliminating a
+/// vertex joins its remaining neighbours pairwise (the fill) and removes it.
+struct EliminationGraph {
+    adj: Vec<Vec<bool>>,
+    done: Vec<bool>,
+    /// The level each remaining pivot would get if eliminated now, minus one.
+    waits: Vec<usize>,
+}
+
+impl EliminationGraph {
+    fn new(pattern: &[Vec<bool>]) -> EliminationGraph {
+        let n = pattern.len();
+        let adj = (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| i != j && (pattern[i][j] || pattern[j][i]))
+                    .collect()
+            })
+            .collect();
+        EliminationGraph {
+            adj,
+            done: vec![false; n],
+            waits: vec![0; n],
+        }
+    }
+
+    fn neighbours(&self, v: usize) -> Vec<usize> {
+        (0..self.adj.len())
+            .filter(|&j| !self.done[j] && self.adj[v][j])
+            .collect()
+    }
+
+    /// Edges eliminating `v` would add.
+    fn fill(&self, v: usize) -> usize {
+        let nbrs = self.neighbours(v);
+        nbrs.iter()
+            .enumerate()
+            .map(|(a, &x)| nbrs[a + 1..].iter().filter(|&&y| !self.adj[x][y]).count())
+            .sum()
+    }
+
+    fn eliminate(&mut self, v: usize) {
+        let nbrs = self.neighbours(v);
+        for &a in &nbrs {
+            self.waits[a] = self.waits[a].max(self.waits[v] + 1);
+            for &b in &nbrs {
+                if a != b {
+                    self.adj[a][b] = true;
+                }
+            }
+        }
+        self.done[v] = true;
+    }
+
+    /// Eliminates every vertex, each time the remaining one of least `key`
+    /// (the first of equal keys, so the order is deterministic).
+    fn order_by<K: Ord>(mut self, key: impl Fn(&EliminationGraph, usize) -> K) -> Vec<usize> {
+        let n = self.adj.len();
+        let mut order = Vec::with_capacity(n);
+        while let Some(v) = (0..n)
+            .filter(|&i| !self.done[i])
+            .min_by_key(|&i| key(&self, i))
+        {
+            self.eliminate(v);
+            order.push(v);
+        }
+        order
+    }
+}
+
 /// Greedy ordering for small patterns: eliminate the vertex whose elimination
 /// adds the least fill; among those, the one whose pivot can be computed
 /// earliest (the lowest level in the elimination tree so far); then the lowest
-/// degree, then the lowest index (deterministic). On a chain this eliminates
-/// from both ends towards the middle, halving the chain of dependent pivots
-/// that minimum degree alone builds, at the same (zero) fill; independent
-/// frequencies are latency-bound exactly on that chain.
-fn min_fill_low_height(pattern: &[Vec<bool>]) -> Vec<usize> {
-    let n = pattern.len();
-    let mut adj: Vec<Vec<bool>> = (0..n)
-        .map(|i| {
-            (0..n)
-                .map(|j| i != j && (pattern[i][j] || pattern[j][i]))
-                .collect()
-        })
-        .collect();
-    let mut done = vec![false; n];
-    // The level a pivot would get if eliminated now, minus one.
-    let mut waits = vec![0usize; n];
-    let mut order = Vec::with_capacity(n);
-    for _ in 0..n {
-        let key = |v: usize| {
-            let nbrs: Vec<usize> = (0..n).filter(|&j| !done[j] && adj[v][j]).collect();
-            let fill: usize = nbrs
-                .iter()
-                .enumerate()
-                .map(|(a, &x)| nbrs[a + 1..].iter().filter(|&&y| !adj[x][y]).count())
-                .sum();
-            (fill, waits[v], nbrs.len(), v)
-        };
-        let Some(v) = (0..n).filter(|&i| !done[i]).min_by_key(|&i| key(i)) else {
-            break;
-        };
-        let nbrs: Vec<usize> = (0..n).filter(|&j| !done[j] && adj[v][j]).collect();
-        for &a in &nbrs {
-            waits[a] = waits[a].max(waits[v] + 1);
-            for &b in &nbrs {
-                if a != b {
-                    adj[a][b] = true;
-                }
-            }
-        }
-        done[v] = true;
-        order.push(v);
-    }
-    order
+/// degree, then the lowest index. On a chain this eliminates from both ends
+/// towards the middle, halving the chain of dependent pivots that minimum
+/// degree alone builds, at the same (zero) fill; independent frequencies are
+/// latency-bound exactly on that chain.
+fn min_fill_low_height(graph: EliminationGraph) -> Vec<usize> {
+    graph.order_by(|g, v| (g.fill(v), g.waits[v], g.neighbours(v).len()))
 }
 
-/// Greedy minimum-degree ordering of a symmetric pattern (ties by index, so
-/// the order is deterministic).
-fn minimum_degree(pattern: &[Vec<bool>]) -> Vec<usize> {
-    let n = pattern.len();
-    let mut adj: Vec<Vec<bool>> = (0..n)
-        .map(|i| {
-            (0..n)
-                .map(|j| i != j && (pattern[i][j] || pattern[j][i]))
-                .collect()
-        })
-        .collect();
-    let mut done = vec![false; n];
-    let mut order = Vec::with_capacity(n);
-    for _ in 0..n {
-        let Some(v) = (0..n)
-            .filter(|&i| !done[i])
-            .min_by_key(|&i| (0..n).filter(|&j| !done[j] && adj[i][j]).count())
-        else {
-            break;
-        };
-        let nbrs: Vec<usize> = (0..n).filter(|&j| !done[j] && adj[v][j]).collect();
-        for &a in &nbrs {
-            for &b in &nbrs {
-                if a != b {
-                    adj[a][b] = true;
-                }
-            }
-        }
-        done[v] = true;
-        order.push(v);
-    }
-    order
+/// Greedy minimum-degree ordering (ties by index).
+fn minimum_degree(graph: EliminationGraph) -> Vec<usize> {
+    graph.order_by(|g, v| g.neighbours(v).len())
 }
 
 #[cfg(test)]
@@ -266,7 +264,7 @@ mod tests {
         let plan = Plan::new(&pattern);
         assert_eq!((plan.fill, plan.height), (0, 4));
         assert_eq!(plan.order, [0, 6, 1, 5, 2, 4, 3]);
-        let by_degree = minimum_degree(&pattern);
+        let by_degree = minimum_degree(EliminationGraph::new(&pattern));
         assert_eq!(by_degree, [0, 1, 2, 3, 4, 5, 6]);
     }
 
