@@ -195,8 +195,7 @@ impl CLanes {
         let mut out = CLanes::ZERO;
         for l in 0..LANES {
             let p = self.re[l] * self.re[l] + self.im[l] * self.im[l];
-            // `p < INFINITY` is false for NaN and ∞ alike: the same test as `is_finite`.
-            ok[l] &= p < f64::INFINITY && p > crate::PIVOT_TOLERANCE_SQ * scale_sq[l];
+            ok[l] &= crate::pivot_norm_ok(p, scale_sq[l]);
             let r = 1.0 / p;
             out.re[l] = self.re[l] * r;
             out.im[l] = -(self.im[l] * r);

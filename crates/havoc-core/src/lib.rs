@@ -36,11 +36,19 @@ pub trait FrequencyResponse {
 pub const PIVOT_TOLERANCE_SQ: f64 = 1e-20;
 
 /// Whether a pivot is safe: finite and not small against its column's scale
-/// (`scale_sq` is the sum of |entry|² of the column before elimination).
+/// (`scale_sq` is the sum of |entry|² of the column before elimination, or
+/// an upper bound of it).
 #[inline]
 pub fn pivot_ok(pivot: Complex64, scale_sq: f64) -> bool {
-    let p = pivot.norm_sqr();
-    p.is_finite() && p > PIVOT_TOLERANCE_SQ * scale_sq
+    pivot_norm_ok(pivot.norm_sqr(), scale_sq)
+}
+
+/// [`pivot_ok`] on |pivot|², for callers that need |pivot|² anyway. `p` is
+/// a squared norm, so `p < ∞` is exactly `p.is_finite()` (false for NaN too);
+/// written so because it vectorises as a plain compare.
+#[inline(always)]
+pub fn pivot_norm_ok(p: f64, scale_sq: f64) -> bool {
+    p < f64::INFINITY && p > PIVOT_TOLERANCE_SQ * scale_sq
 }
 
 /// 1 / pivot, or None where [`pivot_ok`] rejects the pivot. One division:
@@ -48,7 +56,7 @@ pub fn pivot_ok(pivot: Complex64, scale_sq: f64) -> bool {
 #[inline(always)]
 pub fn checked_recip(pivot: Complex64, scale_sq: f64) -> Option<Complex64> {
     let p = pivot.norm_sqr();
-    if p.is_finite() && p > PIVOT_TOLERANCE_SQ * scale_sq {
+    if pivot_norm_ok(p, scale_sq) {
         let r = 1.0 / p;
         Some(Complex64::new(pivot.re * r, -(pivot.im * r)))
     } else {
