@@ -1,7 +1,8 @@
-//! `havoc-bench [--quick] [--json]`: nanoseconds per frequency point of each
-//! solver on one grid, measured in one run, then the full study sweep
-//! single-threaded and with rayon (each in a child process, so its peak memory
-//! is its own).
+//! `havoc-bench [--quick]`: nanoseconds per frequency point of each solver on
+//! one grid, measured in one run, then the full study sweep single-threaded and
+//! with rayon (each in a child process, so its peak memory is its own), and the
+//! arithmetic limit: one JSON line per row, which `cargo xtask bench` tabulates
+//! beside the peers (`--json` is accepted and changes nothing).
 //!
 //! The solvers are timed round-robin, best of several repetitions each, so a
 //! change in the machine's load during the run affects every row alike and the
@@ -155,7 +156,7 @@ fn study_in_child(parallel: bool, quick: bool) -> Result<Value, String> {
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let has = |flag: &str| args.iter().any(|a| a == flag);
-    let (quick, json) = (has("--quick"), has("--json"));
+    let quick = has("--quick");
     if args.first().map(String::as_str) == Some("study") {
         let output = args
             .iter()
@@ -185,61 +186,22 @@ fn main() -> ExitCode {
             }
         }
     }
-    let flops = compiled::FLOPS_PER_POINT as f64;
     let peak = havoc_bench::peak_gflops();
-    let ns = |name: &str| rows.iter().find(|r| r.0 == name).map_or(f64::NAN, |r| r.1);
-    let limit_ns = flops / peak;
-    if json {
-        for (m, ns) in &rows {
-            println!("{}", json!({"method": m, "ns_per_point": ns}));
-        }
-        for row in &studies {
-            println!("{row}");
-        }
-        println!(
-            "{}",
-            json!({
-                "method": "arithmetic_limit",
-                "ns_per_point": limit_ns,
-                "flops_per_point": compiled::FLOPS_PER_POINT,
-                "peak_gflops": peak,
-                "instruction_set": havoc_core::lanes::instruction_set(),
-            })
-        );
-        return ExitCode::SUCCESS;
-    }
-    let points = if quick { 10_000 } else { 100_000 };
-    println!("hand8_isolator_dva, beta = 135 deg, 1-500 Hz, {points} points (best of round-robin repetitions)");
-    let nalgebra = ns("nalgebra_lu");
     for (m, ns) in &rows {
-        println!(
-            "  {m:<18} {ns:>9.1} ns/point  {:>7.1}x nalgebra_lu",
-            nalgebra / ns
-        );
-    }
-    println!(
-        "generated solver: {flops} flops per point; peak of one core {peak:.1} GFLOP/s ({}), so the arithmetic limit is {limit_ns:.1} ns/point",
-        havoc_core::lanes::instruction_set()
-    );
-    for name in ["compiled", "compiled_batched"] {
-        println!(
-            "  {name:<18} {:>6.2} GFLOP/s, {:.2}x the limit",
-            flops / ns(name),
-            ns(name) / limit_ns
-        );
+        println!("{}", json!({"method": m, "ns_per_point": ns}));
     }
     for row in &studies {
-        println!(
-            "{} ({} variants x {} angles x {} freqs, {} thread(s), output streamed): {:.3} s, {:.1} ns/point, peak RSS {:.1} MB",
-            row["method"].as_str().unwrap_or("?"),
-            study::VARIANTS.len(),
-            row["angles"],
-            row["freqs"],
-            row["threads"],
-            row["seconds"].as_f64().unwrap_or(f64::NAN),
-            row["ns_per_point"].as_f64().unwrap_or(f64::NAN),
-            row["peak_rss_mb"].as_f64().unwrap_or(f64::NAN),
-        );
+        println!("{row}");
     }
+    println!(
+        "{}",
+        json!({
+            "method": "arithmetic_limit",
+            "ns_per_point": compiled::FLOPS_PER_POINT as f64 / peak,
+            "flops_per_point": compiled::FLOPS_PER_POINT,
+            "peak_gflops": peak,
+            "instruction_set": havoc_core::lanes::instruction_set(),
+        })
+    );
     ExitCode::SUCCESS
 }
