@@ -605,12 +605,8 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
                 /// kernel, compiled for the widest SIMD unit this CPU has. Equal to
                 /// [`Prepared::outputs`] at each ω to rounding; never allocates.
                 pub fn outputs_batched(&self, omegas: &[f64], out: &mut [Outputs]) {
-                    let len = omegas.len().min(out.len());
-                    let (omegas, out) = (&omegas[..len], &mut out[..len]);
-                    ::havoc_core::lanes::dispatch(#[inline(always)] || {
-                        for (w, o) in omegas.chunks(LANES).zip(out.chunks_mut(LANES)) {
-                            self.outputs_lanes(&::havoc_core::lanes::padded(w), o);
-                        }
+                    ::havoc_core::lanes::for_each_batch(omegas, out, #[inline(always)] |w, o| {
+                        self.outputs_lanes(w, o)
                     })
                 }
 
@@ -618,12 +614,8 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
                 /// hold), batched like [`Prepared::outputs_batched`]; NaN where Z(ω)
                 /// is singular.
                 pub fn responses_batched(&self, omegas: &[f64], out: &mut [[Complex64; #n]]) {
-                    let len = omegas.len().min(out.len());
-                    let (omegas, out) = (&omegas[..len], &mut out[..len]);
-                    ::havoc_core::lanes::dispatch(#[inline(always)] || {
-                        for (w, o) in omegas.chunks(LANES).zip(out.chunks_mut(LANES)) {
-                            self.responses_lanes(&::havoc_core::lanes::padded(w), o);
-                        }
+                    ::havoc_core::lanes::for_each_batch(omegas, out, #[inline(always)] |w, o| {
+                        self.responses_lanes(w, o)
                     })
                 }
             }

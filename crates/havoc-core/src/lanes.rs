@@ -34,6 +34,23 @@ pub fn dispatch<R>(kernel: impl FnOnce() -> R) -> R {
     pulp::Arch::new().dispatch(kernel)
 }
 
+/// Runs `kernel` over `omegas` and `out` (as many as both hold) in batches
+/// of [`LANES`], each batch's frequencies [`padded`] to full width, inside
+/// [`dispatch`]. Pass an `#[inline(always)]` closure.
+#[inline(always)]
+pub fn for_each_batch<T>(omegas: &[f64], out: &mut [T], mut kernel: impl FnMut(&Real, &mut [T])) {
+    let len = omegas.len().min(out.len());
+    let (omegas, out) = (&omegas[..len], &mut out[..len]);
+    dispatch(
+        #[inline(always)]
+        || {
+            for (w, o) in omegas.chunks(LANES).zip(out.chunks_mut(LANES)) {
+                kernel(&padded(w), o);
+            }
+        },
+    )
+}
+
 /// The instruction set [`dispatch`] selects on this CPU, for reports.
 pub fn instruction_set() -> &'static str {
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
