@@ -89,55 +89,47 @@ const CHAINS: usize = 12;
 /// fused multiply-adds (two flops each), run through the same runtime dispatch
 /// as the batched solver so they use the same SIMD width.
 pub fn peak_gflops() -> f64 {
-    use havoc_core::lanes::{dispatch, Real, LANES};
+    use havoc_core::lanes::Simd;
+    use pulp::WithSimd;
     use std::hint::black_box;
     use std::time::Instant;
     const ITERS: usize = 2_000_000;
-    let m: Real = black_box([0.999_999_9; LANES]);
-    let a: Real = black_box([1e-9; LANES]);
-    let time = |f: &dyn Fn() -> f64| {
-        (0..5)
-            .map(|_| {
+
+    /// Flops per second of one kernel on the widest instruction set.
+    struct Rate {
+        fused: bool,
+    }
+    impl WithSimd for Rate {
+        type Output = f64;
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) -> f64 {
+            let m = black_box(simd.splat_f64s(0.999_999_9));
+            let a = black_box(simd.splat_f64s(1e-9));
+            // Plain loops: a closure here would be compiled outside the
+            // target-feature function and without its vector unit.
+            let mut best = f64::INFINITY;
+            for _ in 0..5 {
                 let t = Instant::now();
-                black_box(f());
-                t.elapsed().as_secs_f64()
-            })
-            .fold(f64::INFINITY, f64::min)
-    };
-    let mul_add = time(&|| {
-        dispatch(
-            #[inline(always)]
-            || {
-                let mut p = [[1.0; LANES]; CHAINS];
-                let mut s = [[0.0; LANES]; CHAINS];
+                let mut p = [simd.splat_f64s(1.0); CHAINS];
+                let mut s = [simd.splat_f64s(0.0); CHAINS];
                 for _ in 0..ITERS {
                     for k in 0..CHAINS {
-                        for l in 0..LANES {
-                            p[k][l] *= m[l];
-                            s[k][l] += a[l];
+                        if self.fused {
+                            p[k] = simd.mul_add_e_f64s(p[k], m, a);
+                        } else {
+                            p[k] = simd.mul_f64s(p[k], m);
+                            s[k] = simd.add_f64s(s[k], a);
                         }
                     }
                 }
-                p.iter().chain(&s).flatten().sum()
-            },
-        )
-    });
-    let fma = time(&|| {
-        dispatch(
-            #[inline(always)]
-            || {
-                let mut p = [[1.0f64; LANES]; CHAINS];
-                for _ in 0..ITERS {
-                    for row in p.iter_mut() {
-                        for l in 0..LANES {
-                            row[l] = row[l].mul_add(m[l], a[l]);
-                        }
-                    }
-                }
-                p.iter().flatten().sum()
-            },
-        )
-    });
-    let flops = (2 * ITERS * CHAINS * LANES) as f64;
-    (flops / mul_add).max(flops / fma) / 1e9
+                black_box((p, s));
+                best = best.min(t.elapsed().as_secs_f64());
+            }
+            (2 * ITERS * CHAINS * S::F64_LANES) as f64 / best
+        }
+    }
+    let arch = pulp::Arch::new();
+    arch.dispatch(Rate { fused: false })
+        .max(arch.dispatch(Rate { fused: true }))
+        / 1e9
 }

@@ -26,7 +26,7 @@ pub struct Layout<'a> {
 
 /// The kernel's statements and their cost.
 pub struct Kernel {
-    /// Body of `fn dofs_lanes(&self, w: &Real, ok: &mut [bool; LANES]) -> [CLanes; N]`.
+    /// Body of `fn dofs_lanes<S: Simd>(&self, simd: S, w: S::f64s, ok: &mut S::m64s) -> [CLanes<S>; N]`.
     pub dofs: TokenStream,
     /// Statements computing the outputs `o0..` and the input force `force` from `x: [CLanes; N]`.
     pub outputs: TokenStream,
@@ -48,25 +48,25 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
     let real_part = |k: Option<usize>, m: Option<usize>, flops: &mut usize| match (k, m) {
         (Some(k), Some(m)) => {
             *flops += 2;
-            quote!(ln::k_minus_xm(self.zk[#k], self.zm[#m], &w2))
+            quote!(ln::k_minus_xm(simd, self.zk[#k], self.zm[#m], w2))
         }
-        (Some(k), None) => quote!(ln::splat(self.zk[#k])),
+        (Some(k), None) => quote!(ln::splat(simd, self.zk[#k])),
         (None, Some(m)) => {
             *flops += 1;
-            quote!(ln::neg_scale(&w2, self.zm[#m]))
+            quote!(ln::neg_scale(simd, w2, self.zm[#m]))
         }
-        (None, None) => quote!(ln::splat(0.0)),
+        (None, None) => quote!(ln::splat(simd, 0.0)),
     };
     let damping_part = |c: Option<usize>, field: Ident, flops: &mut usize| match c {
         Some(c) => {
             *flops += 1;
-            quote!(ln::scale(w, self.#field[#c]))
+            quote!(ln::scale(simd, w, self.#field[#c]))
         }
-        None => quote!(ln::splat(0.0)),
+        None => quote!(ln::splat(simd, 0.0)),
     };
 
     let mut dofs = quote! {
-        let w2 = ln::mul(w, w);
+        let w2 = ln::mul(simd, w, w);
     };
     for s in 0..plan.slots.len() {
         let re = real_part(at.zk[s], at.zm[s], &mut flops);
@@ -79,7 +79,7 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
     // instead of 3 to 4 per entry.
     for k in 0..n {
         let sk = format_ident!("s{}", k);
-        dofs.extend(quote!(let #sk = ln::quadratic(self.scale_a[#k], self.scale_b[#k], self.scale_c[#k], &w2);));
+        dofs.extend(quote!(let #sk = ln::quadratic(simd, self.scale_a[#k], self.scale_b[#k], self.scale_c[#k], w2);));
         flops += 4;
     }
     // Right-hand side; then the factorisation with the forward and diagonal
@@ -93,7 +93,10 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
         .map(|&i| at.bk[i].is_some() || at.bc[i].is_some())
         .collect();
     for (k, &i) in plan.order.iter().enumerate() {
-        let re = at.bk[i].map_or(quote!(ln::splat(0.0)), |j| quote!(ln::splat(self.bk[#j])));
+        let re = at.bk[i].map_or(
+            quote!(ln::splat(simd, 0.0)),
+            |j| quote!(ln::splat(simd, self.bk[#j])),
+        );
         let im = damping_part(at.bc[i], format_ident!("bc"), &mut flops);
         let id = y(k);
         dofs.extend(quote!(let mut #id = CLanes::new(#re, #im);));
@@ -105,15 +108,15 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
             format_ident!("s{}", k),
             format_ident!("r{}", k),
         );
-        dofs.extend(quote!(let #rk = #d.recip_checked(&#sk, ok);));
+        dofs.extend(quote!(let #rk = #d.recip_checked(simd, #sk, ok);));
         flops += RECIP_CHECKED;
         for (ik, row_updates) in &plan.updates[k] {
             let (lid, aik) = (l(*ik), a(*ik));
-            dofs.extend(quote!(let #lid = #aik.mul(&#rk);));
+            dofs.extend(quote!(let #lid = #aik.mul(simd, &#rk);));
             flops += MUL;
             for &(ij, jk) in row_updates {
                 let (aij, ajk) = (a(ij), a(jk));
-                dofs.extend(quote!(#aij.sub_mul(&#lid, &#ajk);));
+                dofs.extend(quote!(#aij.sub_mul(simd, &#lid, &#ajk);));
                 flops += SUB_MUL;
             }
         }
@@ -121,12 +124,12 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
         if nonzero[k] {
             for &(i, s) in &plan.columns[k] {
                 let (yi, yk, ls) = (y(i), y(k), l(s));
-                dofs.extend(quote!(#yi.sub_mul(&#ls, &#yk);));
+                dofs.extend(quote!(#yi.sub_mul(simd, &#ls, &#yk);));
                 flops += SUB_MUL;
                 nonzero[i] = true;
             }
             let yk = y(k);
-            dofs.extend(quote!(#yk.mul_assign(&#rk);));
+            dofs.extend(quote!(#yk.mul_assign(simd, &#rk);));
             flops += MUL;
         }
     }
@@ -134,7 +137,7 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
         for &(i, s) in &plan.columns[k] {
             if nonzero[i] {
                 let (yi, yk, ls) = (y(i), y(k), l(s));
-                dofs.extend(quote!(#yk.sub_mul(&#ls, &#yi);));
+                dofs.extend(quote!(#yk.sub_mul(simd, &#ls, &#yi);));
                 flops += SUB_MUL;
                 nonzero[k] = true;
             }
@@ -156,12 +159,12 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
             .filter_map(|i| at.oc[o * n + i].map(|j| (i, j)))
             .collect();
         match terms.split_first() {
-            None => outputs.extend(quote!(let #id = CLanes::ZERO;)),
+            None => outputs.extend(quote!(let #id = CLanes::zero(simd);)),
             Some((&(i, j), rest)) => {
-                outputs.extend(quote!(let mut #id = CLanes::scaled(&x[#i], self.oc[#j]);));
+                outputs.extend(quote!(let mut #id = CLanes::scaled(simd, &x[#i], self.oc[#j]);));
                 flops += 2;
                 for &(i, j) in rest {
-                    outputs.extend(quote!(#id.add_scaled(&x[#i], self.oc[#j]);));
+                    outputs.extend(quote!(#id.add_scaled(simd, &x[#i], self.oc[#j]);));
                     flops += 4;
                 }
             }
@@ -169,15 +172,18 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
     }
     flops += 1;
     outputs.extend(quote! {
-        let mut force = CLanes::new(ln::splat(self.kbb), ln::scale(w, self.cbb));
+        let mut force = CLanes::new(ln::splat(simd, self.kbb), ln::scale(simd, w, self.cbb));
     });
     for i in 0..n {
         if at.bk[i].is_none() && at.bc[i].is_none() {
             continue;
         }
-        let re = at.bk[i].map_or(quote!(ln::splat(0.0)), |j| quote!(ln::splat(self.bk[#j])));
+        let re = at.bk[i].map_or(
+            quote!(ln::splat(simd, 0.0)),
+            |j| quote!(ln::splat(simd, self.bk[#j])),
+        );
         let im = damping_part(at.bc[i], format_ident!("bc"), &mut flops);
-        outputs.extend(quote!(force.sub_mul(&CLanes::new(#re, #im), &x[#i]);));
+        outputs.extend(quote!(force.sub_mul(simd, &CLanes::new(#re, #im), &x[#i]);));
         flops += SUB_MUL;
     }
     Kernel {

@@ -377,7 +377,8 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
             /// (assembly, pivot tests, factor, solve and outputs, a division
             /// counting one), exactly as the batched kernel performs them.
             pub const FLOPS_PER_POINT: usize = #flops;
-            /// Frequencies per pass of the batched kernel.
+            /// The most frequencies one pass of the batched kernel solves (the
+            /// width of the widest SIMD unit, AVX-512).
             pub const LANES: usize = ::havoc_core::lanes::LANES;
 
             /// The model's settable parameters, in SI units.
@@ -552,71 +553,90 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
                     }
                 }
 
-                /// DOF responses at [`LANES`] frequencies; clears `ok` in every
+                /// DOF responses at the frequencies of `w`; clears `ok` in every
                 /// lane where a pivot of the plan is not safe.
                 #[inline(always)]
-                fn dofs_lanes(
+                fn dofs_lanes<S: ::havoc_core::lanes::Simd>(
                     &self,
-                    w: &::havoc_core::lanes::Real,
-                    ok: &mut [bool; LANES],
-                ) -> [::havoc_core::lanes::CLanes; #n] {
+                    simd: S,
+                    w: S::f64s,
+                    ok: &mut S::m64s,
+                ) -> [::havoc_core::lanes::CLanes<S>; #n] {
                     use ::havoc_core::lanes::{self as ln, CLanes};
                     #lane_dofs
                 }
 
-                /// Outputs at up to [`LANES`] frequencies (`out.len()` of them);
-                /// lanes with an unsafe pivot are redone by the pivoting scalar path.
+                /// Outputs at the first `out.len()` frequencies of `w`; lanes
+                /// with an unsafe pivot are redone by the pivoting scalar path.
                 #[inline(always)]
-                fn outputs_lanes(&self, w: &::havoc_core::lanes::Real, out: &mut [Outputs]) {
+                fn outputs_lanes<S: ::havoc_core::lanes::Simd>(&self, simd: S, w: S::f64s, out: &mut [Outputs]) {
                     use ::havoc_core::lanes::{self as ln, CLanes};
-                    let mut ok = [true; LANES];
-                    let x = self.dofs_lanes(w, &mut ok);
+                    let mut ok = ln::all_ok(simd);
+                    let x = self.dofs_lanes(simd, w, &mut ok);
                     #lane_outputs
-                    // A per-lane loop of unknown length: the forms with a fixed trip
-                    // count measured twice as slow (the kernel lost vectorisation).
                     for (l, o) in out.iter_mut().enumerate() {
-                        *o = if ok[l] {
+                        *o = if ln::lane_ok(simd, ok, l) {
                             Outputs {
                                 #(#out_idents: #lane_out_idents.lane(l),)*
                                 input_force: force.lane(l),
                             }
                         } else {
-                            self.outputs(w[l])
+                            self.outputs(ln::lane::<S>(&w, l))
                         };
                     }
                 }
 
-                /// DOF responses at up to [`LANES`] frequencies (`out.len()` of them).
+                /// DOF responses at the first `out.len()` frequencies of `w`.
                 #[inline(always)]
-                fn responses_lanes(&self, w: &::havoc_core::lanes::Real, out: &mut [[Complex64; #n]]) {
-                    let mut ok = [true; LANES];
-                    let x = self.dofs_lanes(w, &mut ok);
+                fn responses_lanes<S: ::havoc_core::lanes::Simd>(&self, simd: S, w: S::f64s, out: &mut [[Complex64; #n]]) {
+                    use ::havoc_core::lanes as ln;
+                    let mut ok = ln::all_ok(simd);
+                    let x = self.dofs_lanes(simd, w, &mut ok);
                     for (l, o) in out.iter_mut().enumerate() {
-                        *o = if ok[l] {
+                        *o = if ln::lane_ok(simd, ok, l) {
                             ::core::array::from_fn(|i| x[i].lane(l))
                         } else {
-                            self.response(w[l])
+                            self.response(ln::lane::<S>(&w, l))
                         };
                     }
                 }
 
                 /// Outputs at every ω of `omegas` into `out` (as many as both
-                /// hold), [`LANES`] frequencies per pass of the structure-of-arrays
-                /// kernel, compiled for the widest SIMD unit this CPU has. Equal to
-                /// [`Prepared::outputs`] at each ω to rounding; never allocates.
+                /// hold), one SIMD register of frequencies (up to [`LANES`]) per
+                /// pass of the structure-of-arrays kernel, compiled for the widest
+                /// SIMD unit this CPU has. Equal to [`Prepared::outputs`] at each
+                /// ω to rounding; never allocates.
                 pub fn outputs_batched(&self, omegas: &[f64], out: &mut [Outputs]) {
-                    ::havoc_core::lanes::for_each_batch(omegas, out, #[inline(always)] |w, o| {
-                        self.outputs_lanes(w, o)
-                    })
+                    ::havoc_core::lanes::for_each_batch(omegas, out, &OutputsBatch(self))
                 }
 
                 /// DOF responses at every ω of `omegas` into `out` (as many as both
                 /// hold), batched like [`Prepared::outputs_batched`]; NaN where Z(ω)
                 /// is singular.
                 pub fn responses_batched(&self, omegas: &[f64], out: &mut [[Complex64; #n]]) {
-                    ::havoc_core::lanes::for_each_batch(omegas, out, #[inline(always)] |w, o| {
-                        self.responses_lanes(w, o)
-                    })
+                    ::havoc_core::lanes::for_each_batch(omegas, out, &ResponsesBatch(self))
+                }
+            }
+
+            /// [`Prepared::outputs_batched`]'s kernel.
+            struct OutputsBatch<'a>(&'a Prepared);
+
+            impl ::havoc_core::lanes::BatchKernel for OutputsBatch<'_> {
+                type Item = Outputs;
+                #[inline(always)]
+                fn batch<S: ::havoc_core::lanes::Simd>(&self, simd: S, w: S::f64s, out: &mut [Outputs]) {
+                    self.0.outputs_lanes(simd, w, out)
+                }
+            }
+
+            /// [`Prepared::responses_batched`]'s kernel.
+            struct ResponsesBatch<'a>(&'a Prepared);
+
+            impl ::havoc_core::lanes::BatchKernel for ResponsesBatch<'_> {
+                type Item = [Complex64; #n];
+                #[inline(always)]
+                fn batch<S: ::havoc_core::lanes::Simd>(&self, simd: S, w: S::f64s, out: &mut [[Complex64; #n]]) {
+                    self.0.responses_lanes(simd, w, out)
                 }
             }
 

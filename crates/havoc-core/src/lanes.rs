@@ -1,28 +1,45 @@
-//! Structure-of-arrays complex arithmetic over [`LANES`] frequencies at once,
-//! for the batched generated solvers.
+//! Structure-of-arrays complex arithmetic over one SIMD register of
+//! frequencies, for the batched generated solvers.
 //!
-//! Every operation is a fixed-length loop over the lanes, `#[inline(always)]`,
-//! so that inside [`dispatch`] (compiled once per instruction set, chosen at run
-//! time) LLVM turns each one into a few vector instructions of the widest unit
-//! the CPU has. Lanes never interact: a lane whose pivot fails the test is
-//! marked and recomputed by the caller, the others stay exact.
+//! Every operation takes the [`Simd`] token of the instruction set chosen at
+//! run time ([`for_each_batch`]) and is written with its vector operations
+//! (fused multiply-add where the unit has one), so the kernel's vectorisation
+//! does not depend on the auto-vectoriser, which measured up to 5x slower
+//! when the code around the kernel changed. A batch holds `S::F64_LANES`
+//! frequencies: 8 with AVX-512, 4 with AVX2, 2 with NEON, 1 on the portable
+//! path. Lanes never interact: a lane whose pivot fails the test is marked and
+//! recomputed by the caller, the others stay exact.
 
-// Lane loops index several arrays by the same lane; that reads best as `l`.
-#![allow(clippy::needless_range_loop)]
+pub use pulp::Simd;
+use pulp::{bytemuck, WithSimd};
 
-/// Frequencies per batch: one AVX-512 register of f64, two AVX2 registers.
+/// The most frequencies a batch holds on any instruction set (AVX-512).
 pub const LANES: usize = 8;
 
-/// One real value per lane.
-pub type Real = [f64; LANES];
-
-/// One complex value per lane, as separate real and imaginary arrays.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CLanes {
+/// One complex value per lane, as separate real and imaginary registers.
+pub struct CLanes<S: Simd> {
     /// Real parts.
-    pub re: Real,
+    pub re: S::f64s,
     /// Imaginary parts.
-    pub im: Real,
+    pub im: S::f64s,
+}
+
+impl<S: Simd> Clone for CLanes<S> {
+    #[inline(always)]
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<S: Simd> Copy for CLanes<S> {}
+
+impl<S: Simd> core::fmt::Debug for CLanes<S> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("CLanes")
+            .field("re", &self.re)
+            .field("im", &self.im)
+            .finish()
+    }
 }
 
 /// Runs `kernel` compiled for the widest SIMD instruction set this CPU
@@ -34,21 +51,44 @@ pub fn dispatch<R>(kernel: impl FnOnce() -> R) -> R {
     pulp::Arch::new().dispatch(kernel)
 }
 
-/// Runs `kernel` over `omegas` and `out` (as many as both hold) in batches
-/// of [`LANES`], each batch's frequencies [`padded`] to full width, inside
-/// [`dispatch`]. Pass an `#[inline(always)]` closure.
+/// One batch of a batched solver: results at the `out.len()` frequencies of
+/// `w` (a partial batch repeats its last frequency in the lanes left over).
+pub trait BatchKernel {
+    /// One result per frequency.
+    type Item;
+    /// Fills `out` (at most `S::F64_LANES` items) from the frequencies `w`.
+    fn batch<S: Simd>(&self, simd: S, w: S::f64s, out: &mut [Self::Item]);
+}
+
+/// Runs `kernel` over `omegas` and `out` (as many as both hold) in batches of
+/// one register of frequencies, compiled for and run on the widest SIMD unit
+/// this CPU has. Implement [`BatchKernel::batch`] `#[inline(always)]`.
 #[inline(always)]
-pub fn for_each_batch<T>(omegas: &[f64], out: &mut [T], mut kernel: impl FnMut(&Real, &mut [T])) {
-    let len = omegas.len().min(out.len());
-    let (omegas, out) = (&omegas[..len], &mut out[..len]);
-    dispatch(
+pub fn for_each_batch<K: BatchKernel>(omegas: &[f64], out: &mut [K::Item], kernel: &K) {
+    struct Batches<'a, K: BatchKernel> {
+        omegas: &'a [f64],
+        out: &'a mut [K::Item],
+        kernel: &'a K,
+    }
+    impl<K: BatchKernel> WithSimd for Batches<'_, K> {
+        type Output = ();
         #[inline(always)]
-        || {
-            for (w, o) in omegas.chunks(LANES).zip(out.chunks_mut(LANES)) {
-                kernel(&padded(w), o);
+        fn with_simd<S: Simd>(self, simd: S) {
+            let len = self.omegas.len().min(self.out.len());
+            let (omegas, out) = (&self.omegas[..len], &mut self.out[..len]);
+            for (w, o) in omegas
+                .chunks(S::F64_LANES)
+                .zip(out.chunks_mut(S::F64_LANES))
+            {
+                self.kernel.batch(simd, padded(simd, w), o);
             }
-        },
-    )
+        }
+    }
+    pulp::Arch::new().dispatch(Batches {
+        omegas,
+        out,
+        kernel,
+    })
 }
 
 /// The instruction set [`dispatch`] selects on this CPU, for reports.
@@ -73,134 +113,131 @@ pub fn instruction_set() -> &'static str {
 
 /// The same value in every lane.
 #[inline(always)]
-pub fn splat(v: f64) -> Real {
-    [v; LANES]
+pub fn splat<S: Simd>(simd: S, v: f64) -> S::f64s {
+    simd.splat_f64s(v)
 }
 
-/// Up to [`LANES`] values, the last repeated into the lanes left over (a
-/// partial batch computes those lanes and the caller discards them).
+/// Up to `S::F64_LANES` values, the last repeated into the lanes left over
+/// (a partial batch computes those lanes and the caller discards them).
 #[inline(always)]
-pub fn padded(values: &[f64]) -> Real {
-    let last = values.last().copied().unwrap_or(0.0);
-    core::array::from_fn(|l| values.get(l).copied().unwrap_or(last))
+pub fn padded<S: Simd>(simd: S, values: &[f64]) -> S::f64s {
+    if values.len() >= S::F64_LANES {
+        return simd.partial_load_f64s(&values[..S::F64_LANES]);
+    }
+    let mut full = [values.last().copied().unwrap_or(0.0); LANES];
+    full[..values.len()].copy_from_slice(values);
+    simd.partial_load_f64s(&full[..S::F64_LANES.min(LANES)])
+}
+
+/// Lane `l` of `v`.
+#[inline(always)]
+pub fn lane<S: Simd>(v: &S::f64s, l: usize) -> f64 {
+    bytemuck::cast_slice::<S::f64s, f64>(core::slice::from_ref(v))[l]
+}
+
+/// Every lane set: the pivot tests' starting value.
+#[inline(always)]
+pub fn all_ok<S: Simd>(simd: S) -> S::m64s {
+    let one = simd.splat_f64s(1.0);
+    simd.less_than_or_equal_f64s(one, one)
+}
+
+/// Whether lane `l` of the mask is set.
+#[inline(always)]
+pub fn lane_ok<S: Simd>(simd: S, ok: S::m64s, l: usize) -> bool {
+    let flags = simd.select_f64s(ok, simd.splat_f64s(1.0), simd.splat_f64s(0.0));
+    lane::<S>(&flags, l) != 0.0
 }
 
 /// `a * b` per lane.
 #[inline(always)]
-pub fn mul(a: &Real, b: &Real) -> Real {
-    core::array::from_fn(|l| a[l] * b[l])
+pub fn mul<S: Simd>(simd: S, a: S::f64s, b: S::f64s) -> S::f64s {
+    simd.mul_f64s(a, b)
 }
 
 /// `a * c` per lane, `c` shared.
 #[inline(always)]
-pub fn scale(a: &Real, c: f64) -> Real {
-    core::array::from_fn(|l| a[l] * c)
+pub fn scale<S: Simd>(simd: S, a: S::f64s, c: f64) -> S::f64s {
+    simd.mul_f64s(a, simd.splat_f64s(c))
 }
 
 /// `k - x * m` per lane: a stiffness-minus-inertia entry at x = ω².
 #[inline(always)]
-pub fn k_minus_xm(k: f64, m: f64, x: &Real) -> Real {
-    core::array::from_fn(|l| k - x[l] * m)
+pub fn k_minus_xm<S: Simd>(simd: S, k: f64, m: f64, x: S::f64s) -> S::f64s {
+    simd.negate_mul_add_e_f64s(x, simd.splat_f64s(m), simd.splat_f64s(k))
 }
 
 /// `a + x (b + x c)` per lane.
 #[inline(always)]
-pub fn quadratic(a: f64, b: f64, c: f64, x: &Real) -> Real {
-    core::array::from_fn(|l| a + x[l] * (b + x[l] * c))
+pub fn quadratic<S: Simd>(simd: S, a: f64, b: f64, c: f64, x: S::f64s) -> S::f64s {
+    let inner = simd.mul_add_e_f64s(x, simd.splat_f64s(c), simd.splat_f64s(b));
+    simd.mul_add_e_f64s(x, inner, simd.splat_f64s(a))
 }
 
 /// `-x * m` per lane.
 #[inline(always)]
-pub fn neg_scale(x: &Real, m: f64) -> Real {
-    core::array::from_fn(|l| -(x[l] * m))
+pub fn neg_scale<S: Simd>(simd: S, x: S::f64s, m: f64) -> S::f64s {
+    simd.mul_f64s(x, simd.splat_f64s(-m))
 }
 
-impl CLanes {
+impl<S: Simd> CLanes<S> {
     /// Zero in every lane.
-    pub const ZERO: CLanes = CLanes {
-        re: [0.0; LANES],
-        im: [0.0; LANES],
-    };
+    #[inline(always)]
+    pub fn zero(simd: S) -> CLanes<S> {
+        let zero = simd.splat_f64s(0.0);
+        CLanes { re: zero, im: zero }
+    }
 
     /// From real and imaginary parts.
     #[inline(always)]
-    pub fn new(re: Real, im: Real) -> CLanes {
+    pub fn new(re: S::f64s, im: S::f64s) -> CLanes<S> {
         CLanes { re, im }
-    }
-
-    /// A real value per lane.
-    #[inline(always)]
-    pub fn real(re: Real) -> CLanes {
-        CLanes {
-            re,
-            im: [0.0; LANES],
-        }
-    }
-
-    /// An imaginary value per lane.
-    #[inline(always)]
-    pub fn imag(im: Real) -> CLanes {
-        CLanes {
-            re: [0.0; LANES],
-            im,
-        }
     }
 
     /// |z|² per lane.
     #[inline(always)]
-    pub fn norm_sqr(&self) -> Real {
-        core::array::from_fn(|l| self.re[l] * self.re[l] + self.im[l] * self.im[l])
-    }
-
-    /// Adds |self|² to `acc` per lane.
-    #[inline(always)]
-    pub fn add_norm_sqr_to(&self, acc: &mut Real) {
-        for l in 0..LANES {
-            acc[l] += self.re[l] * self.re[l] + self.im[l] * self.im[l];
-        }
+    pub fn norm_sqr(&self, simd: S) -> S::f64s {
+        simd.mul_add_e_f64s(self.re, self.re, simd.mul_f64s(self.im, self.im))
     }
 
     /// `self * other` per lane.
     #[inline(always)]
-    pub fn mul(&self, other: &CLanes) -> CLanes {
+    pub fn mul(&self, simd: S, other: &CLanes<S>) -> CLanes<S> {
         CLanes {
-            re: core::array::from_fn(|l| self.re[l] * other.re[l] - self.im[l] * other.im[l]),
-            im: core::array::from_fn(|l| self.re[l] * other.im[l] + self.im[l] * other.re[l]),
+            re: simd.negate_mul_add_e_f64s(self.im, other.im, simd.mul_f64s(self.re, other.re)),
+            im: simd.mul_add_e_f64s(self.re, other.im, simd.mul_f64s(self.im, other.re)),
         }
     }
 
     /// `self *= other` per lane.
     #[inline(always)]
-    pub fn mul_assign(&mut self, other: &CLanes) {
-        *self = self.mul(other);
+    pub fn mul_assign(&mut self, simd: S, other: &CLanes<S>) {
+        *self = self.mul(simd, other);
     }
 
     /// `self -= a * b` per lane: the update of the factorisation and substitutions.
     #[inline(always)]
-    pub fn sub_mul(&mut self, a: &CLanes, b: &CLanes) {
-        for l in 0..LANES {
-            let re = a.re[l] * b.re[l] - a.im[l] * b.im[l];
-            let im = a.re[l] * b.im[l] + a.im[l] * b.re[l];
-            self.re[l] -= re;
-            self.im[l] -= im;
-        }
+    pub fn sub_mul(&mut self, simd: S, a: &CLanes<S>, b: &CLanes<S>) {
+        let re = simd.negate_mul_add_e_f64s(a.re, b.re, self.re);
+        let im = simd.negate_mul_add_e_f64s(a.re, b.im, self.im);
+        self.re = simd.mul_add_e_f64s(a.im, b.im, re);
+        self.im = simd.negate_mul_add_e_f64s(a.im, b.re, im);
     }
 
     /// `self += a * c` per lane with a real coefficient `c` shared by the lanes.
     #[inline(always)]
-    pub fn add_scaled(&mut self, a: &CLanes, c: f64) {
-        for l in 0..LANES {
-            self.re[l] += a.re[l] * c;
-            self.im[l] += a.im[l] * c;
-        }
+    pub fn add_scaled(&mut self, simd: S, a: &CLanes<S>, c: f64) {
+        let c = simd.splat_f64s(c);
+        self.re = simd.mul_add_e_f64s(a.re, c, self.re);
+        self.im = simd.mul_add_e_f64s(a.im, c, self.im);
     }
 
     /// `a * c` per lane, `c` real and shared.
     #[inline(always)]
-    pub fn scaled(a: &CLanes, c: f64) -> CLanes {
+    pub fn scaled(simd: S, a: &CLanes<S>, c: f64) -> CLanes<S> {
         CLanes {
-            re: scale(&a.re, c),
-            im: scale(&a.im, c),
+            re: scale(simd, a.re, c),
+            im: scale(simd, a.im, c),
         }
     }
 
@@ -208,22 +245,23 @@ impl CLanes {
     /// safe by [`crate::pivot_ok`]'s rule against `scale_sq`, the column's
     /// squared scale or an upper bound of it.
     #[inline(always)]
-    pub fn recip_checked(&self, scale_sq: &Real, ok: &mut [bool; LANES]) -> CLanes {
-        let mut out = CLanes::ZERO;
-        for l in 0..LANES {
-            let p = self.re[l] * self.re[l] + self.im[l] * self.im[l];
-            ok[l] &= crate::pivot_norm_ok(p, scale_sq[l]);
-            let r = 1.0 / p;
-            out.re[l] = self.re[l] * r;
-            out.im[l] = -(self.im[l] * r);
+    pub fn recip_checked(&self, simd: S, scale_sq: S::f64s, ok: &mut S::m64s) -> CLanes<S> {
+        let p = self.norm_sqr(simd);
+        // The rule of crate::pivot_norm_ok, lane by lane.
+        let finite = simd.less_than_f64s(p, simd.splat_f64s(f64::INFINITY));
+        let large = simd.greater_than_f64s(p, scale(simd, scale_sq, crate::PIVOT_TOLERANCE_SQ));
+        *ok = simd.and_m64s(*ok, simd.and_m64s(finite, large));
+        let r = simd.div_f64s(simd.splat_f64s(1.0), p);
+        CLanes {
+            re: simd.mul_f64s(self.re, r),
+            im: simd.mul_f64s(simd.neg_f64s(self.im), r),
         }
-        out
     }
 
     /// Lane `l` as a scalar.
     #[inline(always)]
     pub fn lane(&self, l: usize) -> crate::Complex64 {
-        crate::Complex64::new(self.re[l], self.im[l])
+        crate::Complex64::new(lane::<S>(&self.re, l), lane::<S>(&self.im, l))
     }
 }
 
@@ -232,45 +270,117 @@ mod tests {
     use super::*;
     use crate::Complex64;
 
-    fn lanes(f: impl Fn(usize) -> Complex64) -> CLanes {
-        CLanes {
-            re: core::array::from_fn(|l| f(l).re),
-            im: core::array::from_fn(|l| f(l).im),
+    fn lanes<S: Simd>(simd: S, f: impl Fn(usize) -> Complex64) -> CLanes<S> {
+        let mut re = [0.0; LANES];
+        let mut im = [0.0; LANES];
+        for l in 0..S::F64_LANES {
+            re[l] = f(l).re;
+            im[l] = f(l).im;
         }
+        CLanes::new(
+            simd.partial_load_f64s(&re[..S::F64_LANES]),
+            simd.partial_load_f64s(&im[..S::F64_LANES]),
+        )
+    }
+
+    fn check_operations<S: Simd>(simd: S) {
+        let a = lanes(simd, |l| Complex64::new(1.5 + l as f64, -0.25 * l as f64));
+        let b = lanes(simd, |l| {
+            Complex64::new(-2.0 + 0.5 * l as f64, 3.0 - l as f64)
+        });
+        let mut c = lanes(simd, |l| Complex64::new(0.1 * l as f64, 7.0));
+        let prod = a.mul(simd, &b);
+        let before = c;
+        c.sub_mul(simd, &a, &b);
+        let mut ok = all_ok(simd);
+        let inv = b.recip_checked(simd, b.norm_sqr(simd), &mut ok);
+        let mut scaled = before;
+        scaled.add_scaled(simd, &a, -0.5);
+        for l in 0..S::F64_LANES {
+            let (x, y, z) = (a.lane(l), b.lane(l), before.lane(l));
+            assert!((prod.lane(l) - x * y).norm() <= 1e-15 * (x * y).norm());
+            assert!((c.lane(l) - (z - x * y)).norm() <= 1e-14);
+            assert!((inv.lane(l) - y.inv()).norm() <= 1e-15 * y.inv().norm());
+            assert!((scaled.lane(l) - (z - 0.5 * x)).norm() <= 1e-15 * 8.0);
+            assert!(lane_ok(simd, ok, l));
+        }
+    }
+
+    fn check_pivot_marks<S: Simd>(simd: S) {
+        let bad = |l: usize| match l % 4 {
+            1 => Complex64::new(1e-12, 0.0),
+            2 => Complex64::new(f64::NAN, 0.5),
+            3 => Complex64::new(f64::INFINITY, 0.5),
+            _ => Complex64::new(1.0 + l as f64, 0.5),
+        };
+        let d = lanes(simd, bad);
+        let mut ok = all_ok(simd);
+        d.recip_checked(simd, splat(simd, 1.0), &mut ok);
+        for l in 0..S::F64_LANES {
+            assert_eq!(
+                lane_ok(simd, ok, l),
+                crate::pivot_ok(bad(l), 1.0),
+                "lane {l}"
+            );
+            assert_eq!(lane_ok(simd, ok, l), l % 4 == 0, "lane {l}");
+        }
+    }
+
+    fn check_batches<S: Simd>(simd: S) {
+        struct Double;
+        impl BatchKernel for Double {
+            type Item = f64;
+            fn batch<T: Simd>(&self, simd: T, w: T::f64s, out: &mut [f64]) {
+                let twice = simd.add_f64s(w, w);
+                for (l, o) in out.iter_mut().enumerate() {
+                    *o = lane::<T>(&twice, l);
+                }
+            }
+        }
+        let _ = simd;
+        for n in [0, 1, 3, 8, 9, 17] {
+            let omegas: [f64; 17] = core::array::from_fn(|i| i as f64 + 0.5);
+            let mut out = [-1.0; 19];
+            for_each_batch(&omegas[..n], &mut out[..n + 2], &Double);
+            for (i, o) in out[..n + 2].iter().enumerate() {
+                let expected = if i < n { 2.0 * omegas[i] } else { -1.0 };
+                assert_eq!(*o, expected, "n = {n}, i = {i}");
+            }
+        }
+        let p = padded(simd, &[1.0, 2.0]);
+        for l in 0..S::F64_LANES {
+            assert_eq!(lane::<S>(&p, l), if l == 0 { 1.0 } else { 2.0 });
+        }
+    }
+
+    /// Runs a generic check with the portable scalar token and with the
+    /// widest instruction set of this CPU.
+    macro_rules! on_every_width {
+        ($check:ident) => {{
+            struct Check;
+            impl WithSimd for Check {
+                type Output = ();
+                fn with_simd<S: Simd>(self, simd: S) {
+                    $check(simd)
+                }
+            }
+            Check.with_simd(pulp::Scalar::new());
+            pulp::Arch::new().dispatch(Check);
+        }};
     }
 
     #[test]
     fn operations_match_scalar_complex_arithmetic() {
-        let a = lanes(|l| Complex64::new(1.5 + l as f64, -0.25 * l as f64));
-        let b = lanes(|l| Complex64::new(-2.0 + 0.5 * l as f64, 3.0 - l as f64));
-        let mut c = lanes(|l| Complex64::new(0.1 * l as f64, 7.0));
-        let prod = a.mul(&b);
-        let before = c;
-        c.sub_mul(&a, &b);
-        let mut ok = [true; LANES];
-        let inv = b.recip_checked(&b.norm_sqr(), &mut ok);
-        for l in 0..LANES {
-            let (x, y) = (a.lane(l), b.lane(l));
-            assert!((prod.lane(l) - x * y).norm() <= 1e-15 * (x * y).norm());
-            assert!((c.lane(l) - (before.lane(l) - x * y)).norm() <= 1e-14);
-            assert!((inv.lane(l) - y.inv()).norm() <= 1e-15 * y.inv().norm());
-            assert!(ok[l]);
-        }
+        on_every_width!(check_operations);
     }
 
     #[test]
     fn unsafe_pivots_are_marked_per_lane() {
-        let mut d = lanes(|l| Complex64::new(1.0 + l as f64, 0.5));
-        d.re[2] = 1e-12;
-        d.im[2] = 0.0;
-        d.re[5] = f64::NAN;
-        d.re[6] = f64::INFINITY;
-        let mut ok = [true; LANES];
-        d.recip_checked(&splat(1.0), &mut ok);
-        for (l, &lane_ok) in ok.iter().enumerate() {
-            let scalar = crate::pivot_ok(d.lane(l), 1.0);
-            assert_eq!(lane_ok, scalar, "lane {l}");
-            assert_eq!(lane_ok, ![2, 5, 6].contains(&l), "lane {l}");
-        }
+        on_every_width!(check_pivot_marks);
+    }
+
+    #[test]
+    fn batches_cover_every_frequency_once() {
+        on_every_width!(check_batches);
     }
 }
