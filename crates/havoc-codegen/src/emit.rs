@@ -574,11 +574,14 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
                     let mut ok = ln::all_ok(simd);
                     let x = self.dofs_lanes(simd, w, &mut ok);
                     #lane_outputs
+                    #(let #lane_out_idents = #lane_out_idents.interleaved(simd);)*
+                    let force = force.interleaved(simd);
+                    let all = ln::all_lanes(simd, ok);
                     for (l, o) in out.iter_mut().enumerate() {
-                        *o = if ln::lane_ok(simd, ok, l) {
+                        *o = if all || ln::lane_ok(simd, ok, l) {
                             Outputs {
-                                #(#out_idents: #lane_out_idents.lane(l),)*
-                                input_force: force.lane(l),
+                                #(#out_idents: ln::complex_lane::<S>(&#lane_out_idents, l),)*
+                                input_force: ln::complex_lane::<S>(&force, l),
                             }
                         } else {
                             self.outputs(ln::lane::<S>(&w, l))

@@ -135,11 +135,54 @@ pub fn lane<S: Simd>(v: &S::f64s, l: usize) -> f64 {
     bytemuck::cast_slice::<S::f64s, f64>(core::slice::from_ref(v))[l]
 }
 
+/// Lane `l` of values [`CLanes::interleaved`].
+#[inline(always)]
+pub fn complex_lane<S: Simd>(pair: &[S::f64s; 2], l: usize) -> crate::Complex64 {
+    let values = bytemuck::cast_slice::<S::f64s, f64>(pair);
+    let c = interleaved_position::<S>(l);
+    crate::Complex64::new(values[2 * c], values[2 * c + 1])
+}
+
+/// Where lane `l` sits among the complex values of [`CLanes::interleaved`]:
+/// pulp interleaves two registers in unpack order on x86-64-v3/v4 (lanes 0,
+/// 2, 4, … then 1, 3, 5, …), sequentially elsewhere (the two agree up to two
+/// lanes). Read off the token's type, which the compiler folds; the unit test
+/// checks it against pulp's interleave on every instruction set of the CPU.
+#[inline(always)]
+pub fn interleaved_position<S: Simd>(l: usize) -> usize {
+    let n = S::F64_LANES;
+    if n > 2 && unpack_order::<S>() {
+        (l % 2) * (n / 2) + l / 2
+    } else {
+        l
+    }
+}
+
+#[inline(always)]
+fn unpack_order<S: Simd>() -> bool {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    {
+        use core::any::TypeId;
+        let token = TypeId::of::<S>();
+        token == TypeId::of::<pulp::x86::V3>() || token == TypeId::of::<pulp::x86::V4>()
+    }
+    #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+    {
+        false
+    }
+}
+
 /// Every lane set: the pivot tests' starting value.
 #[inline(always)]
 pub fn all_ok<S: Simd>(simd: S) -> S::m64s {
     let one = simd.splat_f64s(1.0);
     simd.less_than_or_equal_f64s(one, one)
+}
+
+/// Whether every lane of the mask is set.
+#[inline(always)]
+pub fn all_lanes<S: Simd>(simd: S, ok: S::m64s) -> bool {
+    simd.first_true_m64s(simd.xor_m64s(ok, all_ok(simd))) >= S::F64_LANES
 }
 
 /// Whether lane `l` of the mask is set.
@@ -258,6 +301,14 @@ impl<S: Simd> CLanes<S> {
         }
     }
 
+    /// The lanes as consecutive complex numbers (re, im, re, im, …), for
+    /// [`complex_lane`]: one shuffle per register instead of two scalar
+    /// reads per lane.
+    #[inline(always)]
+    pub fn interleaved(&self, simd: S) -> [S::f64s; 2] {
+        simd.interleave_shfl_f64s([self.re, self.im])
+    }
+
     /// Lane `l` as a scalar.
     #[inline(always)]
     pub fn lane(&self, l: usize) -> crate::Complex64 {
@@ -353,8 +404,21 @@ mod tests {
         }
     }
 
-    /// Runs a generic check with the portable scalar token and with the
-    /// widest instruction set of this CPU.
+    fn check_interleave<S: Simd>(simd: S) {
+        let x = lanes(simd, |l| Complex64::new(l as f64 + 0.25, -(l as f64) - 0.5));
+        let pair = x.interleaved(simd);
+        for l in 0..S::F64_LANES {
+            assert_eq!(
+                complex_lane::<S>(&pair, l),
+                x.lane(l),
+                "lane {l} of {}",
+                S::F64_LANES
+            );
+        }
+    }
+
+    /// Runs a generic check with the portable scalar token, the instruction
+    /// set dispatch chooses, and every x86 level this CPU has.
     macro_rules! on_every_width {
         ($check:ident) => {{
             struct Check;
@@ -366,6 +430,15 @@ mod tests {
             }
             Check.with_simd(pulp::Scalar::new());
             pulp::Arch::new().dispatch(Check);
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            {
+                if let Some(v3) = pulp::x86::V3::try_new() {
+                    Simd::vectorize(v3, Check);
+                }
+                if let Some(v4) = pulp::x86::V4::try_new() {
+                    Simd::vectorize(v4, Check);
+                }
+            }
         }};
     }
 
@@ -377,6 +450,11 @@ mod tests {
     #[test]
     fn unsafe_pivots_are_marked_per_lane() {
         on_every_width!(check_pivot_marks);
+    }
+
+    #[test]
+    fn interleaved_lanes_are_found_on_every_instruction_set() {
+        on_every_width!(check_interleave);
     }
 
     #[test]
