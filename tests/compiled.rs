@@ -51,8 +51,33 @@ trait Compiled {
     type Prepared: FrequencyResponse;
     fn set(p: &mut Self::Params, name: &str, v: f64) -> bool;
     fn prepare(p: &Self::Params) -> Self::Prepared;
-    /// Outputs (input force last) and DOF responses through the batched kernel.
-    fn batched(p: &Self::Prepared, omegas: &[f64]) -> (Vec<Vec<Complex64>>, Vec<Vec<Complex64>>);
+    /// Outputs (input force last) and DOF responses through the batched kernel,
+    /// on the instruction set dispatch chooses and on every one [`on_every_instruction_set`] runs.
+    fn batched(p: &Self::Prepared, omegas: &[f64]) -> Vec<Batched>;
+}
+
+/// One instruction set's batched outputs (input force last) and DOF responses.
+struct Batched {
+    instruction_set: &'static str,
+    outputs: Vec<Vec<Complex64>>,
+    dofs: Vec<Vec<Complex64>>,
+}
+
+/// Runs `$run(token)` with pulp's portable token and each x86 level this CPU has.
+macro_rules! on_every_instruction_set {
+    ($run:expr) => {{
+        let mut all = vec![$run(pulp::Scalar::new(), "portable")];
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        {
+            if let Some(v3) = pulp::x86::V3::try_new() {
+                all.push($run(v3, "x86-64-v3"));
+            }
+            if let Some(v4) = pulp::x86::V4::try_new() {
+                all.push($run(v4, "x86-64-v4"));
+            }
+        }
+        all
+    }};
 }
 
 macro_rules! compiled_model {
@@ -67,25 +92,46 @@ macro_rules! compiled_model {
             fn prepare(p: &Self::Params) -> Self::Prepared {
                 compiled::$module::Prepared::new(p)
             }
-            fn batched(
-                p: &Self::Prepared,
-                omegas: &[f64],
-            ) -> (Vec<Vec<Complex64>>, Vec<Vec<Complex64>>) {
-                let mut outs = vec![compiled::$module::Outputs::default(); omegas.len()];
-                p.outputs_batched(omegas, &mut outs);
-                let mut dofs =
-                    vec![[Complex64::new(0.0, 0.0); compiled::$module::N_DOFS]; omegas.len()];
-                p.responses_batched(omegas, &mut dofs);
-                (
-                    outs.iter()
+            fn batched(p: &Self::Prepared, omegas: &[f64]) -> Vec<Batched> {
+                use compiled::$module as m;
+                let collect = |outs: Vec<m::Outputs>, dofs: Vec<[Complex64; m::N_DOFS]>| {
+                    let outputs = outs
+                        .iter()
                         .map(|o| {
                             let mut v = o.to_array().to_vec();
                             v.push(o.input_force);
                             v
                         })
-                        .collect(),
-                    dofs.iter().map(|x| x.to_vec()).collect(),
-                )
+                        .collect();
+                    (outputs, dofs.iter().map(|x| x.to_vec()).collect())
+                };
+                let zeros = || {
+                    (
+                        vec![m::Outputs::default(); omegas.len()],
+                        vec![[Complex64::new(0.0, 0.0); m::N_DOFS]; omegas.len()],
+                    )
+                };
+                let (mut outs, mut dofs) = zeros();
+                p.outputs_batched(omegas, &mut outs);
+                p.responses_batched(omegas, &mut dofs);
+                let (outputs, dofs) = collect(outs, dofs);
+                let mut all = vec![Batched {
+                    instruction_set: "dispatched",
+                    outputs,
+                    dofs,
+                }];
+                all.extend(on_every_instruction_set!(|simd, instruction_set| {
+                    let (mut outs, mut dofs) = zeros();
+                    p.outputs_batched_on(simd, omegas, &mut outs);
+                    p.responses_batched_on(simd, omegas, &mut dofs);
+                    let (outputs, dofs) = collect(outs, dofs);
+                    Batched {
+                        instruction_set,
+                        outputs,
+                        dofs,
+                    }
+                }));
+                all
             }
         }
     };
@@ -151,19 +197,21 @@ fn differential<C: Compiled>(name: &str, seed: u64) {
             .collect();
         // 200 points: 25 full batches; the last 3 also make a partial one.
         for omegas in [&omegas[..], &omegas[..3]] {
-            let (outs, dofs) = C::batched(&compiled, omegas);
-            for (k, &w) in omegas.iter().enumerate() {
-                assert!(interpreted.solve_outputs(w, &mut b));
-                assert!(FrequencyResponse::solve_dofs(&mut interpreted, w, &mut xb));
-                let force = interpreted.input_force_of(w, &xb);
-                let want = b.iter().chain(std::iter::once(&force)).chain(&xb);
-                for (x, y) in outs[k].iter().chain(&dofs[k]).zip(want) {
-                    let rel = (x - y).norm() / y.norm().max(1e-300);
-                    worst = worst.max(rel);
-                    assert!(
-                        rel < 1e-10,
-                        "{name} set {set} ω={w}: batched {x} vs interpreted {y}"
-                    );
+            for run in C::batched(&compiled, omegas) {
+                for (k, &w) in omegas.iter().enumerate() {
+                    assert!(interpreted.solve_outputs(w, &mut b));
+                    assert!(FrequencyResponse::solve_dofs(&mut interpreted, w, &mut xb));
+                    let force = interpreted.input_force_of(w, &xb);
+                    let want = b.iter().chain(std::iter::once(&force)).chain(&xb);
+                    for (x, y) in run.outputs[k].iter().chain(&run.dofs[k]).zip(want) {
+                        let rel = (x - y).norm() / y.norm().max(1e-300);
+                        worst = worst.max(rel);
+                        assert!(
+                            rel < 1e-10,
+                            "{name} set {set} ω={w}: batched ({}) {x} vs interpreted {y}",
+                            run.instruction_set
+                        );
+                    }
                 }
             }
         }
@@ -309,26 +357,35 @@ fn batched_lanes_with_an_unsafe_pivot_take_the_pivoting_path() {
     let omegas = [0.5, 1.0, 1.5, 0.25, 2.0, 3.0, 1.0, 0.75, 1.25, 1.0, 4.0];
     let mut out = [zero_pivot::Outputs::default(); 11];
     prepared.outputs_batched(&omegas, &mut out);
-    for (&w, o) in omegas.iter().zip(&out) {
-        // Closed form of the 2×2 solve: det = (2 − 2ω²)(1 − ω²/2) − 1.
-        let (z11, z22) = (2.0 - 2.0 * w * w, 1.0 - 0.5 * w * w);
-        let det = z11 * z22 - 1.0;
-        let (x1, x2) = (z22 / det, 1.0 / det);
-        assert!(
-            (o.T1 - Complex64::new(x1, 0.0)).norm() < 1e-14,
-            "ω={w}: {}",
-            o.T1
-        );
-        assert!(
-            (o.T2 - Complex64::new(x2, 0.0)).norm() < 1e-14,
-            "ω={w}: {}",
-            o.T2
+    let mut runs = vec![(out, "dispatched")];
+    runs.extend(on_every_instruction_set!(|simd, instruction_set| {
+        let mut out = [zero_pivot::Outputs::default(); 11];
+        prepared.outputs_batched_on(simd, &omegas, &mut out);
+        (out, instruction_set)
+    }));
+    for (out, instruction_set) in runs {
+        for (&w, o) in omegas.iter().zip(&out) {
+            // Closed form of the 2×2 solve: det = (2 − 2ω²)(1 − ω²/2) − 1.
+            let (z11, z22) = (2.0 - 2.0 * w * w, 1.0 - 0.5 * w * w);
+            let det = z11 * z22 - 1.0;
+            let (x1, x2) = (z22 / det, 1.0 / det);
+            assert!(
+                (o.T1 - Complex64::new(x1, 0.0)).norm() < 1e-14,
+                "{instruction_set} ω={w}: {}",
+                o.T1
+            );
+            assert!(
+                (o.T2 - Complex64::new(x2, 0.0)).norm() < 1e-14,
+                "{instruction_set} ω={w}: {}",
+                o.T2
+            );
+        }
+        assert_eq!(
+            (out[1].T1, out[1].T2),
+            (Complex64::new(-0.5, 0.0), Complex64::new(-1.0, 0.0)),
+            "{instruction_set}"
         );
     }
-    assert_eq!(
-        (out[1].T1, out[1].T2),
-        (Complex64::new(-0.5, 0.0), Complex64::new(-1.0, 0.0))
-    );
 }
 
 #[test]

@@ -619,6 +619,18 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
                 pub fn responses_batched(&self, omegas: &[f64], out: &mut [[Complex64; #n]]) {
                     ::havoc_core::lanes::for_each_batch(omegas, out, &ResponsesBatch(self))
                 }
+
+                /// [`Prepared::outputs_batched`] on the instruction set of the
+                /// token `simd` (a `pulp` token the CPU supports, e.g.
+                /// `pulp::Scalar::new()` for the same rounding on every machine).
+                pub fn outputs_batched_on<S: ::havoc_core::lanes::Simd>(&self, simd: S, omegas: &[f64], out: &mut [Outputs]) {
+                    ::havoc_core::lanes::for_each_batch_on(simd, omegas, out, &OutputsBatch(self))
+                }
+
+                /// [`Prepared::responses_batched`] on the instruction set of the token `simd`.
+                pub fn responses_batched_on<S: ::havoc_core::lanes::Simd>(&self, simd: S, omegas: &[f64], out: &mut [[Complex64; #n]]) {
+                    ::havoc_core::lanes::for_each_batch_on(simd, omegas, out, &ResponsesBatch(self))
+                }
             }
 
             /// [`Prepared::outputs_batched`]'s kernel.

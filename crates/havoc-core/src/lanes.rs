@@ -10,6 +10,9 @@
 //! path. Lanes never interact: a lane whose pivot fails the test is marked and
 //! recomputed by the caller, the others stay exact.
 
+/// The SIMD crate whose tokens select an instruction set (`pulp::Scalar`,
+/// `pulp::x86::V3`, …) for [`for_each_batch_on`].
+pub use pulp;
 pub use pulp::Simd;
 use pulp::{bytemuck, WithSimd};
 
@@ -65,6 +68,28 @@ pub trait BatchKernel {
 /// this CPU has. Implement [`BatchKernel::batch`] `#[inline(always)]`.
 #[inline(always)]
 pub fn for_each_batch<K: BatchKernel>(omegas: &[f64], out: &mut [K::Item], kernel: &K) {
+    pulp::Arch::new().dispatch(batches(omegas, out, kernel))
+}
+
+/// [`for_each_batch`] on the instruction set of `simd` instead of the widest
+/// one: to compare instruction sets, or to get the same rounding on machines
+/// with different SIMD units (e.g. `pulp::Scalar` everywhere).
+#[inline(always)]
+pub fn for_each_batch_on<S: Simd, K: BatchKernel>(
+    simd: S,
+    omegas: &[f64],
+    out: &mut [K::Item],
+    kernel: &K,
+) {
+    simd.vectorize(batches(omegas, out, kernel))
+}
+
+#[inline(always)]
+fn batches<'a, K: BatchKernel>(
+    omegas: &'a [f64],
+    out: &'a mut [K::Item],
+    kernel: &'a K,
+) -> impl WithSimd<Output = ()> + 'a {
     struct Batches<'a, K: BatchKernel> {
         omegas: &'a [f64],
         out: &'a mut [K::Item],
@@ -84,11 +109,11 @@ pub fn for_each_batch<K: BatchKernel>(omegas: &[f64], out: &mut [K::Item], kerne
             }
         }
     }
-    pulp::Arch::new().dispatch(Batches {
+    Batches {
         omegas,
         out,
         kernel,
-    })
+    }
 }
 
 /// The instruction set [`dispatch`] selects on this CPU, for reports.
