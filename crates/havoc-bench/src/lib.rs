@@ -85,9 +85,11 @@ impl DenseLu {
 const CHAINS: usize = 12;
 
 /// The measured peak floating-point rate of one core, GFLOP/s: the best of
-/// independent vector multiplies interleaved with independent adds, and of
-/// fused multiply-adds (two flops each), run through the same runtime dispatch
-/// as the batched solver so they use the same SIMD width.
+/// three mixes of independent vector operations — multiplies beside adds,
+/// fused multiply-adds (two flops each), and fused multiply-adds beside adds
+/// (which on CPUs with separate add pipes, such as AMD Zen, run at once) —
+/// run through the same runtime dispatch as the batched solver so they use
+/// the same SIMD width.
 pub fn peak_gflops() -> f64 {
     use havoc_core::lanes::Simd;
     use pulp::WithSimd;
@@ -95,16 +97,25 @@ pub fn peak_gflops() -> f64 {
     use std::time::Instant;
     const ITERS: usize = 2_000_000;
 
-    /// Flops per second of one kernel on the widest instruction set.
-    struct Rate {
-        fused: bool,
+    /// The operations of one step of each accumulator chain.
+    #[derive(Clone, Copy, PartialEq)]
+    enum Mix {
+        MulBesideAdd,
+        Fused,
+        FusedBesideAdd,
     }
+    /// Flops per second of one mix on the widest instruction set.
+    struct Rate(Mix);
     impl WithSimd for Rate {
         type Output = f64;
         #[inline(always)]
         fn with_simd<S: Simd>(self, simd: S) -> f64 {
             let m = black_box(simd.splat_f64s(0.999_999_9));
             let a = black_box(simd.splat_f64s(1e-9));
+            let flops_per_step = match self.0 {
+                Mix::MulBesideAdd | Mix::Fused => 2,
+                Mix::FusedBesideAdd => 3,
+            };
             // Plain loops: a closure here would be compiled outside the
             // target-feature function and without its vector unit.
             let mut best = f64::INFINITY;
@@ -114,22 +125,29 @@ pub fn peak_gflops() -> f64 {
                 let mut s = [simd.splat_f64s(0.0); CHAINS];
                 for _ in 0..ITERS {
                     for k in 0..CHAINS {
-                        if self.fused {
-                            p[k] = simd.mul_add_e_f64s(p[k], m, a);
-                        } else {
-                            p[k] = simd.mul_f64s(p[k], m);
-                            s[k] = simd.add_f64s(s[k], a);
+                        match self.0 {
+                            Mix::MulBesideAdd => {
+                                p[k] = simd.mul_f64s(p[k], m);
+                                s[k] = simd.add_f64s(s[k], a);
+                            }
+                            Mix::Fused => p[k] = simd.mul_add_e_f64s(p[k], m, a),
+                            Mix::FusedBesideAdd => {
+                                p[k] = simd.mul_add_e_f64s(p[k], m, a);
+                                s[k] = simd.add_f64s(s[k], a);
+                            }
                         }
                     }
                 }
                 black_box((p, s));
                 best = best.min(t.elapsed().as_secs_f64());
             }
-            (2 * ITERS * CHAINS * S::F64_LANES) as f64 / best
+            (flops_per_step * ITERS * CHAINS * S::F64_LANES) as f64 / best
         }
     }
     let arch = pulp::Arch::new();
-    arch.dispatch(Rate { fused: false })
-        .max(arch.dispatch(Rate { fused: true }))
+    [Mix::MulBesideAdd, Mix::Fused, Mix::FusedBesideAdd]
+        .into_iter()
+        .map(|mix| arch.dispatch(Rate(mix)))
+        .fold(0.0, f64::max)
         / 1e9
 }
