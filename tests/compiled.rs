@@ -63,10 +63,12 @@ struct Batched {
     dofs: Vec<Vec<Complex64>>,
 }
 
-/// Runs `$run(token)` with pulp's portable token and each x86 level this CPU has.
+/// Runs `$run(token)` with pulp's portable tokens of 1 and 8 lanes and each x86
+/// level this CPU has.
 macro_rules! on_every_instruction_set {
     ($run:expr) => {{
         let mut all = vec![$run(pulp::Scalar::new(), "portable")];
+        all.push($run(pulp::Scalar512b, "portable, 8 lanes"));
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         {
             if let Some(v3) = pulp::x86::V3::try_new() {

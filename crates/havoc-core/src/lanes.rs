@@ -442,8 +442,8 @@ mod tests {
         }
     }
 
-    /// Runs a generic check with the portable scalar token, the instruction
-    /// set dispatch chooses, and every x86 level this CPU has.
+    /// Runs a generic check with the portable tokens of 1, 4 and 8 lanes, the
+    /// instruction set dispatch chooses, and every x86 level this CPU has.
     macro_rules! on_every_width {
         ($check:ident) => {{
             struct Check;
@@ -454,6 +454,9 @@ mod tests {
                 }
             }
             Check.with_simd(pulp::Scalar::new());
+            // Portable tokens of 4 and 8 lanes (pulp's sequential interleave).
+            Check.with_simd(pulp::Scalar256b);
+            Check.with_simd(pulp::Scalar512b);
             pulp::Arch::new().dispatch(Check);
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             {
