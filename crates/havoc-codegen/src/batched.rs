@@ -1,6 +1,7 @@
 //! The structure-of-arrays kernel: the elimination plan unrolled over
-//! `havoc_core::lanes::CLanes`, so one pass solves `LANES` frequencies, and the
-//! exact count of the real floating-point operations it performs.
+//! `havoc_core::lanes::CLanes`, so one pass solves one SIMD register of
+//! frequencies, and the exact count of the real floating-point operations it
+//! performs.
 
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
@@ -28,7 +29,7 @@ pub struct Layout<'a> {
 pub struct Kernel {
     /// Body of `fn dofs_lanes<S: Simd>(&self, simd: S, w: S::f64s, ok: &mut S::m64s) -> [CLanes<S>; N]`.
     pub dofs: TokenStream,
-    /// Statements computing the outputs `o0..` and the input force `force` from `x: [CLanes; N]`.
+    /// Statements computing the outputs `o0..` and the input force `force` from `x: [CLanes<S>; N]`.
     pub outputs: TokenStream,
     /// Real floating-point operations per frequency point, factor, solve and
     /// outputs together (a division counts one).
@@ -64,6 +65,13 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
         }
         None => quote!(ln::splat(simd, 0.0)),
     };
+    // The real part kb of the base coupling of DOF i.
+    let base_stiffness = |i: usize| {
+        at.bk[i].map_or(
+            quote!(ln::splat(simd, 0.0)),
+            |j| quote!(ln::splat(simd, self.bk[#j])),
+        )
+    };
 
     let mut dofs = quote! {
         let w2 = ln::mul(simd, w, w);
@@ -93,10 +101,7 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
         .map(|&i| at.bk[i].is_some() || at.bc[i].is_some())
         .collect();
     for (k, &i) in plan.order.iter().enumerate() {
-        let re = at.bk[i].map_or(
-            quote!(ln::splat(simd, 0.0)),
-            |j| quote!(ln::splat(simd, self.bk[#j])),
-        );
+        let re = base_stiffness(i);
         let im = damping_part(at.bc[i], format_ident!("bc"), &mut flops);
         let id = y(k);
         dofs.extend(quote!(let mut #id = CLanes::new(#re, #im);));
@@ -178,10 +183,7 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
         if at.bk[i].is_none() && at.bc[i].is_none() {
             continue;
         }
-        let re = at.bk[i].map_or(
-            quote!(ln::splat(simd, 0.0)),
-            |j| quote!(ln::splat(simd, self.bk[#j])),
-        );
+        let re = base_stiffness(i);
         let im = damping_part(at.bc[i], format_ident!("bc"), &mut flops);
         outputs.extend(quote!(force.sub_mul(simd, &CLanes::new(#re, #im), &x[#i]);));
         flops += SUB_MUL;

@@ -45,7 +45,8 @@ pub fn pivot_ok(pivot: Complex64, scale_sq: f64) -> bool {
 
 /// [`pivot_ok`] on |pivot|², for callers that need |pivot|² anyway. `p` is
 /// a squared norm, so `p < ∞` is exactly `p.is_finite()` (false for NaN too);
-/// written so because it vectorises as a plain compare.
+/// written as the two compares that `lanes::CLanes::recip_checked` makes
+/// per lane.
 #[inline(always)]
 pub fn pivot_norm_ok(p: f64, scale_sq: f64) -> bool {
     p < f64::INFINITY && p > PIVOT_TOLERANCE_SQ * scale_sq

@@ -130,26 +130,6 @@ impl Plan {
             height,
         }
     }
-
-    /// Complex operations per frequency point for factor and solve:
-    /// (multiplications, additions/subtractions, divisions).
-    pub fn op_counts(&self) -> (usize, usize, usize) {
-        let below: usize = self.columns.iter().map(Vec::len).sum();
-        let ups: usize = self.updates.iter().flatten().map(|(_, u)| u.len()).sum();
-        // factor: one reciprocal per pivot, a multiply per sub-diagonal entry,
-        // a multiply-subtract per update; solve: two passes over L and a
-        // scaling by the reciprocal pivot.
-        let muls = below + ups + 2 * below + self.n;
-        let adds = ups + 2 * below;
-        (muls, adds, self.n)
-    }
-
-    /// Real floating-point operations per frequency point (complex multiply 6,
-    /// add 2, reciprocal 9), assembly of Z included (6 per slot).
-    pub fn flops(&self) -> usize {
-        let (m, a, d) = self.op_counts();
-        6 * m + 2 * a + 9 * d + 6 * self.slots.len()
-    }
 }
 
 /// The graph of a symmetric pattern as elimination proceeds: eliminating a
@@ -242,13 +222,17 @@ fn minimum_degree(graph: EliminationGraph) -> Vec<usize> {
 mod tests {
     use super::*;
 
+    /// The sparsity pattern of a path of `n` DOFs (tridiagonal).
+    fn path(n: usize) -> Vec<Vec<bool>> {
+        (0..n)
+            .map(|i| (0..n).map(|j| i.abs_diff(j) <= 1).collect())
+            .collect()
+    }
+
     #[test]
     fn a_chain_needs_no_fill() {
         let n: usize = 6;
-        let pattern: Vec<Vec<bool>> = (0..n)
-            .map(|i| (0..n).map(|j| i.abs_diff(j) <= 1).collect())
-            .collect();
-        let plan = Plan::new(&pattern);
+        let plan = Plan::new(&path(n));
         assert_eq!(plan.fill, 0);
         assert_eq!(plan.slots.len(), n + (n - 1));
     }
@@ -257,10 +241,7 @@ mod tests {
     fn a_chain_is_eliminated_from_both_ends() {
         // A path of 7: minimum degree alone would make a chain of 7 dependent
         // pivots; from both ends inwards it is 4, still without fill.
-        let n: usize = 7;
-        let pattern: Vec<Vec<bool>> = (0..n)
-            .map(|i| (0..n).map(|j| i.abs_diff(j) <= 1).collect())
-            .collect();
+        let pattern = path(7);
         let plan = Plan::new(&pattern);
         assert_eq!((plan.fill, plan.height), (0, 4));
         assert_eq!(plan.order, [0, 6, 1, 5, 2, 4, 3]);
