@@ -393,8 +393,10 @@ fn batched_lanes_with_an_unsafe_pivot_take_the_pivoting_path() {
 #[test]
 fn the_flop_count_is_the_kernels_arithmetic() {
     // SDOF, counted by hand from the kernel's operations: ω² 1; assembly
-    // k − ω²m + iωc 3; scale bound A + ω²(B + ω²C) 4; checked reciprocal 7
-    // (|d|² 3, tolerance 1, division 1, conj·1/|d|² 2); right-hand side iω cb 1;
-    // y ×= r 6; output x·1 2; input force kbb + iω cbb 1, − (kb + iω cb)·x 1 + 8.
-    assert_eq!(compiled::sdof::FLOPS_PER_POINT, 34);
+    // k − ω²m + iωc 3; pivot floor A + ω²(B + ω²C) 4 (the tolerance is in
+    // A, B, C); checked reciprocal 6 (|d|² 3, division 1, conj·1/|d|² 2);
+    // right-hand side iω cb 1; y ×= r 6; output x / handle 0 (a unit
+    // coefficient is not multiplied); input force kbb + iω cbb 1,
+    // − (kb + iω cb)·x 1 + 8.
+    assert_eq!(compiled::sdof::FLOPS_PER_POINT, 31);
 }

@@ -23,6 +23,10 @@ pub struct Layout<'a> {
     pub bc: &'a [Option<usize>],
     /// Output coefficients, output-major over the DOFs.
     pub oc: &'a [Option<usize>],
+    /// Per packed output coefficient: whether it is the constant 1 (a plain
+    /// ratio such as `xw / handle`), which needs no multiply as an output's
+    /// first term.
+    pub oc_unit: &'a [bool],
 }
 
 /// The kernel's statements and their cost.
@@ -39,7 +43,7 @@ pub struct Kernel {
 // Costs of the lane operations, per lane, as havoc_core::lanes implements them.
 const MUL: usize = 6;
 const SUB_MUL: usize = 8;
-const RECIP_CHECKED: usize = 7;
+const RECIP_CHECKED: usize = 6;
 
 /// Generates the kernel for a plan.
 pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
@@ -82,12 +86,12 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
         let id = a(s);
         dofs.extend(quote!(let mut #id = CLanes::new(#re, #im);));
     }
-    // The pivot test's column scales: the bound A + ω²(B + ω²C) of
-    // Σ|entry|² prepared per parameter set (see `scale_bounds`), 4 flops a column
-    // instead of 3 to 4 per entry.
+    // The pivot test's floors: the tolerance times the bound A + ω²(B + ω²C)
+    // of Σ|entry|² of each column, prepared per parameter set (see
+    // `pivot_floors`), 4 flops a column instead of 3 to 4 per entry.
     for k in 0..n {
         let sk = format_ident!("s{}", k);
-        dofs.extend(quote!(let #sk = ln::quadratic(simd, self.scale_a[#k], self.scale_b[#k], self.scale_c[#k], w2);));
+        dofs.extend(quote!(let #sk = ln::quadratic(simd, self.floor_a[#k], self.floor_b[#k], self.floor_c[#k], w2);));
         flops += 4;
     }
     // Right-hand side; then the factorisation with the forward and diagonal
@@ -166,8 +170,15 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
         match terms.split_first() {
             None => outputs.extend(quote!(let #id = CLanes::zero(simd);)),
             Some((&(i, j), rest)) => {
-                outputs.extend(quote!(let mut #id = CLanes::scaled(simd, &x[#i], self.oc[#j]);));
-                flops += 2;
+                if at.oc_unit[j] {
+                    outputs.extend(quote!(let mut #id = x[#i];));
+                } else {
+                    outputs
+                        .extend(quote!(let mut #id = CLanes::scaled(simd, &x[#i], self.oc[#j]);));
+                    flops += 2;
+                }
+                // Later terms (a body's rotation times a lever arm) take the
+                // general form.
                 for &(i, j) in rest {
                     outputs.extend(quote!(#id.add_scaled(simd, &x[#i], self.oc[#j]);));
                     flops += 4;
@@ -195,14 +206,16 @@ pub fn kernel(plan: &Plan, at: &Layout, n_out: usize) -> Kernel {
     }
 }
 
-/// Statements of `Prepared::new` that fill `p.scale_a`, `p.scale_b`,
-/// `p.scale_c`: for each column of the plan, Σ over its entries (diagonal and
+/// Statements of `Prepared::new` that fill `p.floor_a`, `p.floor_b`,
+/// `p.floor_c`: for each column of the plan, Σ over its entries (diagonal and
 /// below, before elimination) of k², 2|k||m| + c², m², so that
-/// A + x(B + xC) ≥ Σ |k − x m + i√x c|² at x = ω². The bound is exact unless
-/// an entry's stiffness and inertia cancel, so the pivot test can only be
-/// stricter than with the exact scale; a stricter test sends a lane to the
-/// pivoting path, which is exact too.
-pub fn scale_bounds(plan: &Plan, at: &Layout) -> TokenStream {
+/// A + x(B + xC) ≥ Σ |k − x m + i√x c|² at x = ω², then times
+/// `havoc_core::PIVOT_TOLERANCE_SQ`, so the test at each pivot is one compare
+/// (`havoc_core::pivot_norm_above`). The bound is exact unless an entry's
+/// stiffness and inertia cancel, so the pivot test can only be stricter than
+/// with the exact scale; a stricter test sends a lane to the pivoting path,
+/// which is exact too.
+pub fn pivot_floors(plan: &Plan, at: &Layout) -> TokenStream {
     let mut out = TokenStream::new();
     for k in 0..plan.n {
         let slots = std::iter::once(plan.diag[k]).chain(plan.columns[k].iter().map(|&(_, s)| s));
@@ -211,18 +224,23 @@ pub fn scale_bounds(plan: &Plan, at: &Layout) -> TokenStream {
             let mm = at.zm[s].map(|i| quote!(p.zm[#i]));
             let cc = at.zc[s].map(|i| quote!(p.zc[#i]));
             if let Some(kk) = &kk {
-                out.extend(quote!(p.scale_a[#k] += #kk * #kk;));
+                out.extend(quote!(p.floor_a[#k] += #kk * #kk;));
             }
             if let (Some(kk), Some(mm)) = (&kk, &mm) {
-                out.extend(quote!(p.scale_b[#k] += 2.0 * (#kk).abs() * (#mm).abs();));
+                out.extend(quote!(p.floor_b[#k] += 2.0 * (#kk).abs() * (#mm).abs();));
             }
             if let Some(cc) = &cc {
-                out.extend(quote!(p.scale_b[#k] += #cc * #cc;));
+                out.extend(quote!(p.floor_b[#k] += #cc * #cc;));
             }
             if let Some(mm) = &mm {
-                out.extend(quote!(p.scale_c[#k] += #mm * #mm;));
+                out.extend(quote!(p.floor_c[#k] += #mm * #mm;));
             }
         }
+        out.extend(quote! {
+            p.floor_a[#k] *= ::havoc_core::PIVOT_TOLERANCE_SQ;
+            p.floor_b[#k] *= ::havoc_core::PIVOT_TOLERANCE_SQ;
+            p.floor_c[#k] *= ::havoc_core::PIVOT_TOLERANCE_SQ;
+        });
     }
     out
 }

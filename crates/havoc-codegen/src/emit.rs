@@ -170,6 +170,7 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
     let (bc, bc_at) = pack(eqs.cb.iter());
     let out_coefs: Vec<&Expr> = eqs.outputs.iter().flat_map(|(_, row)| row.iter()).collect();
     let (oc, oc_at) = pack(out_coefs.into_iter());
+    let oc_unit: Vec<bool> = oc.iter().map(|e| e.as_const() == Some(1.0)).collect();
     let vals = |v: &[&Expr]| -> Vec<TokenStream> { v.iter().map(|e| expr(e, names)).collect() };
     let (zk_v, zm_v, zc_v, bk_v, bc_v, oc_v) = (
         vals(&zk),
@@ -198,13 +199,13 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
         let id = a(s);
         assemble.push(quote!(let mut #id = Complex64::new(#re, #im);));
     }
-    // The pivot test's column scales: the bound prepared per parameter set, as
-    // in the batched kernel (see `batched::scale_bounds`).
+    // The pivot test's floors, prepared per parameter set as in the batched
+    // kernel (see `batched::pivot_floors`).
     let mut scales = Vec::new();
     for k in 0..n {
         let id = format_ident!("s{}", k);
         scales.push(
-            quote!(let #id = self.scale_a[#k] + w2 * (self.scale_b[#k] + w2 * self.scale_c[#k]);),
+            quote!(let #id = self.floor_a[#k] + w2 * (self.floor_b[#k] + w2 * self.floor_c[#k]);),
         );
     }
     // Factorisation.
@@ -302,7 +303,15 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
     let out_exprs: Vec<TokenStream> = (0..n_out)
         .map(|o| {
             let terms: Vec<TokenStream> = (0..n)
-                .filter_map(|i| oc_at[o * n + i].map(|j| quote!(x[#i] * self.oc[#j])))
+                .filter_map(|i| {
+                    oc_at[o * n + i].map(|j| {
+                        if oc_unit[j] {
+                            quote!(x[#i])
+                        } else {
+                            quote!(x[#i] * self.oc[#j])
+                        }
+                    })
+                })
                 .collect();
             if terms.is_empty() {
                 quote!(Complex64::new(0.0, 0.0))
@@ -326,10 +335,11 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
         bk: &bk_at,
         bc: &bc_at,
         oc: &oc_at,
+        oc_unit: &oc_unit,
     };
     let kernel = crate::batched::kernel(&plan, &layout, n_out);
     let (lane_dofs, lane_outputs) = (&kernel.dofs, &kernel.outputs);
-    let scale_bounds = crate::batched::scale_bounds(&plan, &layout);
+    let pivot_floors = crate::batched::pivot_floors(&plan, &layout);
     let lane_out_idents: Vec<Ident> = (0..n_out).map(|o| format_ident!("o{}", o)).collect();
     let dof_names = &eqs.dofs;
     let flops = kernel.flops;
@@ -477,10 +487,11 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
                 oc: [f64; #noc],
                 kbb: f64,
                 cbb: f64,
-                // Per column of the plan: the pivot test's scale bound A + ω²(B + ω²C).
-                scale_a: [f64; #n],
-                scale_b: [f64; #n],
-                scale_c: [f64; #n],
+                // Per column of the plan: the pivot test's floor A + ω²(B + ω²C),
+                // the tolerance times a bound of the column's squared scale.
+                floor_a: [f64; #n],
+                floor_b: [f64; #n],
+                floor_c: [f64; #n],
             }
 
             impl Prepared {
@@ -496,11 +507,11 @@ pub fn generate(model: &Model, eqs: &Equations, tracked: &[TokenStream]) -> Gene
                         oc: [#(#oc_v),*],
                         kbb: #kbb_tok,
                         cbb: #cbb_tok,
-                        scale_a: [0.0; #n],
-                        scale_b: [0.0; #n],
-                        scale_c: [0.0; #n],
+                        floor_a: [0.0; #n],
+                        floor_b: [0.0; #n],
+                        floor_c: [0.0; #n],
                     };
-                    #scale_bounds
+                    #pivot_floors
                     p
                 }
 

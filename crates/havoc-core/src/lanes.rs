@@ -310,14 +310,15 @@ impl<S: Simd> CLanes<S> {
     }
 
     /// 1 / self per lane, clearing `ok` in every lane where the pivot is not
-    /// safe by [`crate::pivot_ok`]'s rule against `scale_sq`, the column's
-    /// squared scale or an upper bound of it.
+    /// safe by [`crate::pivot_norm_above`]'s rule against `floor`: the
+    /// column's squared scale (or an upper bound of it) times
+    /// [`crate::PIVOT_TOLERANCE_SQ`].
     #[inline(always)]
-    pub fn recip_checked(&self, simd: S, scale_sq: S::f64s, ok: &mut S::m64s) -> CLanes<S> {
+    pub fn recip_checked(&self, simd: S, floor: S::f64s, ok: &mut S::m64s) -> CLanes<S> {
         let p = self.norm_sqr(simd);
-        // The rule of crate::pivot_norm_ok, lane by lane.
+        // The rule of crate::pivot_norm_above, lane by lane.
         let finite = simd.less_than_f64s(p, simd.splat_f64s(f64::INFINITY));
-        let large = simd.greater_than_f64s(p, scale(simd, scale_sq, crate::PIVOT_TOLERANCE_SQ));
+        let large = simd.greater_than_f64s(p, floor);
         *ok = simd.and_m64s(*ok, simd.and_m64s(finite, large));
         let r = simd.div_f64s(simd.splat_f64s(1.0), p);
         CLanes {
@@ -369,7 +370,8 @@ mod tests {
         let before = c;
         c.sub_mul(simd, &a, &b);
         let mut ok = all_ok(simd);
-        let inv = b.recip_checked(simd, b.norm_sqr(simd), &mut ok);
+        let floor = scale(simd, b.norm_sqr(simd), crate::PIVOT_TOLERANCE_SQ);
+        let inv = b.recip_checked(simd, floor, &mut ok);
         let mut scaled = before;
         scaled.add_scaled(simd, &a, -0.5);
         for l in 0..S::F64_LANES {
@@ -391,7 +393,7 @@ mod tests {
         };
         let d = lanes(simd, bad);
         let mut ok = all_ok(simd);
-        d.recip_checked(simd, splat(simd, 1.0), &mut ok);
+        d.recip_checked(simd, splat(simd, crate::PIVOT_TOLERANCE_SQ), &mut ok);
         for l in 0..S::F64_LANES {
             assert_eq!(
                 lane_ok(simd, ok, l),

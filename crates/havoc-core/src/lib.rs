@@ -49,15 +49,24 @@ pub fn pivot_ok(pivot: Complex64, scale_sq: f64) -> bool {
 /// per lane.
 #[inline(always)]
 pub fn pivot_norm_ok(p: f64, scale_sq: f64) -> bool {
-    p < f64::INFINITY && p > PIVOT_TOLERANCE_SQ * scale_sq
+    pivot_norm_above(p, PIVOT_TOLERANCE_SQ * scale_sq)
 }
 
-/// 1 / pivot, or None where [`pivot_ok`] rejects the pivot. One division:
-/// conj(pivot) / |pivot|², with |pivot|² shared with the test.
+/// [`pivot_norm_ok`] with the tolerance applied beforehand: `floor` is
+/// [`PIVOT_TOLERANCE_SQ`] × the column's squared scale, which generated code
+/// prepares once per parameter set instead of multiplying at every pivot.
 #[inline(always)]
-pub fn checked_recip(pivot: Complex64, scale_sq: f64) -> Option<Complex64> {
+pub fn pivot_norm_above(p: f64, floor: f64) -> bool {
+    p < f64::INFINITY && p > floor
+}
+
+/// 1 / pivot, or None where [`pivot_norm_above`] rejects |pivot|² against
+/// `floor` (see there). One division: conj(pivot) / |pivot|², with
+/// |pivot|² shared with the test.
+#[inline(always)]
+pub fn checked_recip(pivot: Complex64, floor: f64) -> Option<Complex64> {
     let p = pivot.norm_sqr();
-    if pivot_norm_ok(p, scale_sq) {
+    if pivot_norm_above(p, floor) {
         let r = 1.0 / p;
         Some(Complex64::new(pivot.re * r, -(pivot.im * r)))
     } else {
