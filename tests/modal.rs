@@ -101,3 +101,35 @@ fn modes_command_prints_both_kinds() {
     assert!(run.stdout.contains("31.8309886184"), "{}", run.stdout);
     assert!(run.stdout.contains("damped modes"));
 }
+
+#[test]
+fn a_rigid_body_mode_is_exactly_zero() {
+    // Two masses joined by a spring, held to the base by a damper only: the
+    // translation of the pair has no stiffness. det(λ²M + λC + K) =
+    // λ (2λ³ + 10·2λ² + 3kλ + 10k) for m = 1, 2 kg, c = 10 N·s/m, k = 1000 N/m.
+    let model = havoc_tests::load_text(
+        "model free {
+            input base: x;
+            mass a = 1 kg;
+            mass b = 2 kg;
+            damper d: base -- a = 10 N*s/m;
+            spring s: a -- b = 1000 N/m;
+            output Tb = b / base;
+        }",
+    );
+    let eqs = havoc_model::derive(&model);
+    let num = eqs.evaluate(&model.defaults());
+    let u = undamped_modes(&num, &eqs.massless).unwrap();
+    assert_eq!(u.freqs_hz[0], 0.0);
+    assert!(rel(u.freqs_hz[1], 1500f64.sqrt() / TAU) < 1e-12);
+    let d = damped_modes(&num, &eqs.massless).unwrap();
+    assert_eq!(d[0].natural_hz, 0.0);
+    assert_eq!(d[0].eigenvalue, num_complex::Complex64::new(0.0, 0.0));
+    let cubic = |l: num_complex::Complex64| 2.0 * l * l * l + 20.0 * l * l + 3000.0 * l + 10000.0;
+    // The cubic's roots: one real, one pair, listed once each.
+    assert_eq!(d.len(), 3);
+    for mode in &d[1..] {
+        let l = mode.eigenvalue;
+        assert!(cubic(l).norm() < 1e-9 * 10000.0, "{l}");
+    }
+}

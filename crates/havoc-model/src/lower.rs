@@ -34,7 +34,15 @@ pub fn example_unit(dim: Dim) -> String {
 fn describe(dim: Dim) -> String {
     match units::KINDS.iter().find(|k| k.dim == dim) {
         Some(k) if k.name == "ratio" => "a pure number".to_string(),
-        Some(k) => format!("a {} ({})", k.name.replace('_', " "), k.display_unit),
+        Some(k) => {
+            let name = k.name.replace('_', " ");
+            let article = if name.starts_with(['a', 'e', 'i', 'o', 'u']) {
+                "an"
+            } else {
+                "a"
+            };
+            format!("{article} {name} ({})", k.display_unit)
+        }
         None => format!("of dimension {dim}"),
     }
 }

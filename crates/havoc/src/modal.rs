@@ -66,8 +66,11 @@ pub fn undamped_modes(sys: &Evaluated, massless: &[bool]) -> Result<UndampedMode
     idx.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
     let mut freqs = Vec::with_capacity(idx.len());
     let mut shapes = DMatrix::zeros(n, idx.len());
+    let noise = rounding_floor(eig.eigenvalues.iter().map(|l| l.abs()));
     for (col, &i) in idx.iter().enumerate() {
-        let lambda = eig.eigenvalues[i].max(0.0);
+        // A rigid-body mode's ω² comes out as rounding noise of either sign.
+        let lambda = eig.eigenvalues[i];
+        let lambda = if lambda <= noise { 0.0 } else { lambda };
         freqs.push(lambda.sqrt() / (2.0 * std::f64::consts::PI));
         // φ_m = L⁻ᵀ y, then the nodes follow statically.
         let y: DVector<f64> = eig.eigenvectors.column(i).into();
@@ -84,6 +87,13 @@ pub fn undamped_modes(sys: &Evaluated, massless: &[bool]) -> Result<UndampedMode
         freqs_hz: freqs,
         shapes,
     })
+}
+
+/// Eigenvalues this small against the largest are indistinguishable from 0
+/// after the rounding of a backward-stable eigensolver (about ε × the
+/// largest, with room for the size of the problem): rigid-body modes.
+fn rounding_floor(magnitudes: impl Iterator<Item = f64>) -> f64 {
+    1e3 * f64::EPSILON * magnitudes.fold(0.0, f64::max)
 }
 
 /// One damped mode: a complex eigenvalue pair of the first-order system.
@@ -115,9 +125,16 @@ pub fn damped_modes(sys: &Evaluated, massless: &[bool]) -> Result<Vec<DampedMode
     let values = eig.S();
     let vectors = eig.U();
     let mut modes = Vec::new();
+    let noise =
+        rounding_floor((0..size).map(|k| Complex64::new(values[k].re, values[k].im).norm()));
     for k in 0..size {
         let l = values[k];
         let lambda = Complex64::new(l.re, l.im);
+        let lambda = if lambda.norm() <= noise {
+            Complex64::new(0.0, 0.0)
+        } else {
+            lambda
+        };
         if lambda.im < -1e-9 * lambda.norm() {
             continue; // the conjugate of a listed mode
         }
