@@ -51,3 +51,53 @@ fn steady_state_gain_and_phase_match_the_frequency_response() {
         }
     }
 }
+
+#[test]
+fn the_periodic_steady_state_of_a_sampled_sine_is_the_frequency_response() {
+    // Whole periods of sin(2π f t) sampled at 16 kHz over 0.5 s: the periodic
+    // steady state must be Im(H e^{iωt}) at every sample, the first included
+    // (from rest, the 4 Hz mode's start-up would still be at 5 % after 0.5 s).
+    // The first-order hold between samples is exact to (ω dt)²/8 < 2e-4.
+    let model = load(&model_path("hand8_isolator_dva"));
+    let eqs = havoc_model::derive(&model);
+    let values = model.defaults();
+    let num = eqs.evaluate(&values);
+    let ss = StateSpace::new(&num, &eqs.massless).unwrap();
+    let mut solver = Solver::new(&eqs, &values);
+    let fs = 16_000.0;
+    for f in [8.0, 100.0] {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let x0: Vec<f64> = (0..8_000).map(|k| (w * k as f64 / fs).sin()).collect();
+        let h = solver.response(w).unwrap().dofs;
+        let mut worst: f64 = 0.0;
+        ss.simulate_samples_periodic(&x0, 1.0 / fs, |t, q| {
+            for (i, &qi) in q.iter().enumerate() {
+                let want = (h[i] * num_complex::Complex64::from_polar(1.0, w * t)).im;
+                worst = worst.max((qi - want).abs() / h[i].norm());
+            }
+        })
+        .unwrap();
+        assert!(worst < 2e-4, "f = {f} Hz: worst relative error {worst:e}");
+    }
+}
+
+#[test]
+fn a_model_with_a_rigid_body_mode_has_no_periodic_steady_state() {
+    let model = havoc_tests::load_text(
+        "model free {
+            input base: x;
+            mass a = 1 kg;
+            mass b = 2 kg;
+            damper d: base -- a = 10 N*s/m;
+            spring s: a -- b = 1000 N/m;
+            output Tb = b / base;
+        }",
+    );
+    let eqs = havoc_model::derive(&model);
+    let num = eqs.evaluate(&model.defaults());
+    let ss = StateSpace::new(&num, &eqs.massless).unwrap();
+    let err = ss
+        .simulate_samples_periodic(&[0.0, 1.0, 0.0, -1.0], 1e-3, |_, _| {})
+        .unwrap_err();
+    assert!(err.contains("does not decay"), "{err}");
+}

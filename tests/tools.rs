@@ -442,15 +442,21 @@ fn a_sampled_handle_signal_carried_to_the_wrist() {
     let rms = 3.0 / 2f64.sqrt();
     let handle = d["spectrum"]["a_hw_handle"].as_f64().unwrap();
     let wrist = d["spectrum"]["a_hw_output"].as_f64().unwrap();
-    // The whole-record r.m.s. includes the filters' and the arm's start-up: a few per cent.
+    // The handle's r.m.s. includes the Wh filter's start-up: a few per cent.
     assert!(
         (handle - w * rms).abs() < 0.02 * w * rms,
         "{handle} vs {}",
         w * rms
     );
+    // The arm runs in its periodic steady state, so the wrist's weighted value
+    // is |HTW(40 Hz)| times the handle's (the same filter start-up in both).
+    assert_eq!(
+        d["spectrum"]["output_response"],
+        "periodic steady state of the record"
+    );
     assert!(
-        (wrist - w * t * rms).abs() < 0.03 * w * t * rms,
-        "{wrist} vs {}",
-        w * t * rms
+        (wrist / handle - t).abs() < 3e-3 * t,
+        "{} vs {t}",
+        wrist / handle
     );
 }

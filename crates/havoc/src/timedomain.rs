@@ -133,29 +133,61 @@ impl StateSpace {
     /// Simulates the response to a sampled input on a uniform grid of step
     /// `dt`, from rest; the input is linear between samples. Calls `sink`
     /// with (t, DOF displacements) at every sample.
-    pub fn simulate_samples(&self, x0: &[f64], dt: f64, mut sink: impl FnMut(f64, &[f64])) {
+    pub fn simulate_samples(&self, x0: &[f64], dt: f64, sink: impl FnMut(f64, &[f64])) {
+        let step = SampledStep::new(self, dt);
+        step.run(self, DVector::zeros(self.a.nrows()), x0, dt, sink);
+    }
+
+    /// The periodic steady state of the response to a sampled input taken as
+    /// one period of a stationary signal (after the last sample the input
+    /// returns linearly to the first one, one step later): the state z₀ at
+    /// the start of the period that the period carries back to itself,
+    /// z₀ = Φᵀ z₀ + z_T with z_T the period's response from rest, so no
+    /// start-up transient. Calls `sink` at every sample like
+    /// [`StateSpace::simulate_samples`]. Fails when a mode does not decay
+    /// (a rigid-body or undamped mode), which has no periodic steady state.
+    pub fn simulate_samples_periodic(
+        &self,
+        x0: &[f64],
+        dt: f64,
+        sink: impl FnMut(f64, &[f64]),
+    ) -> Result<(), String> {
         let size = self.a.nrows();
-        // exp([[A, B, 0], [0, 0, I], [0, 0, 0]] dt) = [[Φ, Γ₀B, Γ₁B], ...]
-        let aug = size + 4;
-        let mut big = DMatrix::zeros(aug, aug);
-        big.view_mut((0, 0), (size, size)).copy_from(&self.a);
-        big.view_mut((0, size), (size, 2)).copy_from(&self.b);
-        big[(size, size + 2)] = 1.0;
-        big[(size + 1, size + 3)] = 1.0;
-        let e = (big * dt).exp();
-        let phi = e.view((0, 0), (size, size)).into_owned();
-        let g0b = e.view((0, size), (size, 2)).into_owned();
-        let g1b0 = e.view((0, size + 2), (size, 1)).into_owned();
-        let mut z = DVector::zeros(size);
-        let mut q = vec![0.0; self.n];
-        for (k, &u) in x0.iter().enumerate() {
-            self.dofs_of(&z, &mut q);
-            sink(k as f64 * dt, &q);
-            let Some(&next) = x0.get(k + 1) else { break };
-            let rate = (next - u) / dt;
-            let forced = g0b.column(0) * u + g0b.column(1) * rate + g1b0.column(0) * rate;
-            z = &phi * &z + forced;
+        let Some(&first) = x0.first() else {
+            return Ok(());
+        };
+        // A mode whose decay over the period is below rounding makes I − Φᵀ
+        // singular in all but name.
+        let period_s = x0.len() as f64 * dt;
+        let decays = self.slowest_decay_rate() * period_s > 1e-9; // false for NaN too
+        if !decays {
+            return Err("the model has a mode that does not decay (rigid-body or undamped), so a sampled record has no periodic steady state".to_string());
         }
+        let step = SampledStep::new(self, dt);
+        let mut period: Vec<f64> = x0.to_vec();
+        period.push(first);
+        let mut z_end = DVector::zeros(size);
+        for pair in period.windows(2) {
+            z_end = step.advance(&z_end, pair[0], pair[1], dt);
+        }
+        // Φ over the whole period by repeated squaring.
+        let mut power = step.phi.clone();
+        let mut phi_period = DMatrix::identity(size, size);
+        let mut count = x0.len();
+        while count > 0 {
+            if count & 1 == 1 {
+                phi_period = &phi_period * &power;
+            }
+            power = &power * &power;
+            count >>= 1;
+        }
+        let z0 = (DMatrix::identity(size, size) - phi_period)
+            .lu()
+            .solve(&z_end)
+            .filter(|z| z.iter().all(|v| v.is_finite()))
+            .ok_or("the periodic steady state is singular for this record length")?;
+        step.run(self, z0, x0, dt, sink);
+        Ok(())
     }
 
     /// Simulates x0 = amplitude · sin(2π f t) from rest, exactly: the sine's
@@ -190,6 +222,60 @@ impl StateSpace {
             self.dofs_of(&state, &mut q);
             sink(k as f64 * dt, &q);
             z = &step * &z;
+        }
+    }
+}
+
+/// The exact one-step update for an input linear between samples:
+/// z ← Φ z + Γ₀B (x0, ẋ0) + Γ₁B₀ ẋ0 with ẋ0 the slope of the step
+/// (Van Loan's block exponential).
+struct SampledStep {
+    phi: DMatrix<f64>,
+    g0b: DMatrix<f64>,
+    g1b0: DMatrix<f64>,
+}
+
+impl SampledStep {
+    fn new(ss: &StateSpace, dt: f64) -> SampledStep {
+        let size = ss.a.nrows();
+        // exp([[A, B, 0], [0, 0, I], [0, 0, 0]] dt) = [[Φ, Γ₀B, Γ₁B], ...]
+        let aug = size + 4;
+        let mut big = DMatrix::zeros(aug, aug);
+        big.view_mut((0, 0), (size, size)).copy_from(&ss.a);
+        big.view_mut((0, size), (size, 2)).copy_from(&ss.b);
+        big[(size, size + 2)] = 1.0;
+        big[(size + 1, size + 3)] = 1.0;
+        let e = (big * dt).exp();
+        SampledStep {
+            phi: e.view((0, 0), (size, size)).into_owned(),
+            g0b: e.view((0, size), (size, 2)).into_owned(),
+            g1b0: e.view((0, size + 2), (size, 1)).into_owned(),
+        }
+    }
+
+    /// The state one step later, the input going linearly from `u` to `next`.
+    fn advance(&self, z: &DVector<f64>, u: f64, next: f64, dt: f64) -> DVector<f64> {
+        let rate = (next - u) / dt;
+        let forced =
+            self.g0b.column(0) * u + self.g0b.column(1) * rate + self.g1b0.column(0) * rate;
+        &self.phi * z + forced
+    }
+
+    /// Steps from `z` through the samples, calling `sink` at each.
+    fn run(
+        &self,
+        ss: &StateSpace,
+        mut z: DVector<f64>,
+        x0: &[f64],
+        dt: f64,
+        mut sink: impl FnMut(f64, &[f64]),
+    ) {
+        let mut q = vec![0.0; ss.n];
+        for (k, &u) in x0.iter().enumerate() {
+            ss.dofs_of(&z, &mut q);
+            sink(k as f64 * dt, &q);
+            let Some(&next) = x0.get(k + 1) else { break };
+            z = self.advance(&z, u, next, dt);
         }
     }
 }

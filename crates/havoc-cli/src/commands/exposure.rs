@@ -144,15 +144,30 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                     .map_err(|e| Failure(format!("error: {e}")))?;
                 let row = &num.outputs[o * num.n..(o + 1) * num.n];
                 let mut transmitted = Vec::with_capacity(a.len());
-                ss.simulate_samples(&a, 1.0 / fs, |_, q| {
-                    transmitted.push(row.iter().zip(q).map(|(c, x)| c * x).sum::<f64>())
-                });
+                let output_of = |q: &[f64]| row.iter().zip(q).map(|(c, x)| c * x).sum::<f64>();
+                // The record is a sample of a stationary vibration: its periodic
+                // steady state has no start-up transient of the arm in it (a
+                // lightly damped mode would otherwise add per cents to the r.m.s.).
+                let method = match ss
+                    .simulate_samples_periodic(&a, 1.0 / fs, |_, q| transmitted.push(output_of(q)))
+                {
+                    Ok(()) => "periodic steady state of the record".to_string(),
+                    Err(why) => {
+                        transmitted.clear();
+                        ss.simulate_samples(&a, 1.0 / fs, |_, q| transmitted.push(output_of(q)));
+                        format!("simulated from rest: {why}")
+                    }
+                };
                 let yw = exposure::wh_filter(&transmitted, fs)
                     .map_err(|e| Failure(format!("error: {e}")))?;
                 let out_hw = exposure::rms(&yw);
                 spec.insert("output".into(), json!(name));
                 spec.insert("a_hw_output".into(), json!(out_hw));
-                text.push_str(&format!("  transmitted to {name} ({}): Wh-weighted {out_hw:.4} m/s^2 (simulated from rest)\n", l.model.name));
+                spec.insert("output_response".into(), json!(method));
+                text.push_str(&format!(
+                    "  transmitted to {name} ({}): Wh-weighted {out_hw:.4} m/s^2 ({method})\n",
+                    l.model.name
+                ));
             }
         } else {
             let (freqs, accel) =
