@@ -107,16 +107,7 @@ fn a_rigid_body_mode_is_exactly_zero() {
     // Two masses joined by a spring, held to the base by a damper only: the
     // translation of the pair has no stiffness. det(λ²M + λC + K) =
     // λ (2λ³ + 10·2λ² + 3kλ + 10k) for m = 1, 2 kg, c = 10 N·s/m, k = 1000 N/m.
-    let model = havoc_tests::load_text(
-        "model free {
-            input base: x;
-            mass a = 1 kg;
-            mass b = 2 kg;
-            damper d: base -- a = 10 N*s/m;
-            spring s: a -- b = 1000 N/m;
-            output Tb = b / base;
-        }",
-    );
+    let model = load(&havoc_tests::root().join("tests/fixtures/free_pair.havoc"));
     let eqs = havoc_model::derive(&model);
     let num = eqs.evaluate(&model.defaults());
     let u = undamped_modes(&num, &eqs.massless).unwrap();

@@ -83,16 +83,7 @@ fn the_periodic_steady_state_of_a_sampled_sine_is_the_frequency_response() {
 
 #[test]
 fn a_model_with_a_rigid_body_mode_has_no_periodic_steady_state() {
-    let model = havoc_tests::load_text(
-        "model free {
-            input base: x;
-            mass a = 1 kg;
-            mass b = 2 kg;
-            damper d: base -- a = 10 N*s/m;
-            spring s: a -- b = 1000 N/m;
-            output Tb = b / base;
-        }",
-    );
+    let model = load(&havoc_tests::root().join("tests/fixtures/free_pair.havoc"));
     let eqs = havoc_model::derive(&model);
     let num = eqs.evaluate(&model.defaults());
     let ss = StateSpace::new(&num, &eqs.massless).unwrap();
