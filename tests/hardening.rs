@@ -3,7 +3,7 @@
 
 use havoc_tests::{havoc, model_path};
 
-fn tmp(name: &str, body: &str) -> String {
+fn tmp(name: &str, body: impl AsRef<[u8]>) -> String {
     let dir = std::env::temp_dir().join(format!("havoc-hard-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join(name);
@@ -163,5 +163,13 @@ fn each_bad_input_is_one_line_and_exit_2() {
             "10",
         ],
         "standard deviation",
+    );
+    // A model file that is not UTF-8: located at its first bad byte.
+    one_line_error(
+        &[
+            "check",
+            &tmp("latin1.havoc", b"model m {\n    // K\xf6rper\n}\n"),
+        ],
+        "latin1.havoc:2:9: not UTF-8 text (byte 0xf6)",
     );
 }

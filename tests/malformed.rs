@@ -106,3 +106,49 @@ fn syntax_errors_in_several_statements_are_all_reported() {
         );
     }
 }
+
+#[test]
+fn a_broken_declaration_is_reported_once_not_at_every_use() {
+    // A mass, a body and a parameter whose declarations are wrong: each is
+    // one error, and the statements that use their names add none (they
+    // would only say "unknown point", "unknown DOF", "unknown parameter").
+    // A genuinely unknown name is still reported.
+    let text = "model cascade {
+    param K: stiffness = 1e3 N/mm2;
+    input h: x;
+    mass a = 1 kgg;
+    body arm(ax, ay, ar) { mass = 1 kgx; inertia = 0.1 kg*m^2; axis = 0 deg; }
+    spring s: h -- a = K;
+    link t: a -- arm along x { k = 2e3 N/m }
+    output Ta = a / h;
+    output Tx = ax / h;
+    output Tz = zz / h;
+}
+";
+    let dir = std::env::temp_dir().join(format!("havoc-cascade-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("cascade.havoc");
+    std::fs::write(&path, text).unwrap();
+    let p = path.to_str().unwrap();
+    let run = havoc(&["check", p]);
+    assert_eq!(run.code, 2);
+    let errors: Vec<&str> = run
+        .stderr
+        .lines()
+        .filter(|l| l.starts_with(&format!("{p}:")))
+        .collect();
+    let expected = [
+        ("2:32", "`mm2` is not a number"),
+        ("4:16", "unknown unit `kgg`"),
+        ("5:37", "unknown unit `kgx`"),
+        ("10:17", "unknown DOF `zz`"),
+    ];
+    assert_eq!(errors.len(), expected.len(), "{}", run.stderr);
+    for ((pos, msg), line) in expected.iter().zip(&errors) {
+        assert!(
+            line.starts_with(&format!("{p}:{pos}: error: ")) && line.contains(msg),
+            "expected {pos} {msg}, got {line}"
+        );
+    }
+    assert!(run.stderr.contains("`mm^2`"), "{}", run.stderr);
+}

@@ -32,6 +32,20 @@ pub struct ModelDecl {
     pub extends: Option<Name>,
     /// Its statements in order.
     pub stmts: Vec<Stmt>,
+    /// How many statements failed to parse (their errors are reported by the
+    /// parser), and the names they would have declared: the checker does not
+    /// report references to those names, or whole-model findings such as
+    /// "nothing moves", a second time.
+    pub broken: Broken,
+}
+
+/// What the statements that failed to parse leave behind.
+#[derive(Clone, Debug, Default)]
+pub struct Broken {
+    /// Statements that failed to parse.
+    pub statements: usize,
+    /// The names they declared (`mass NAME ...`, `node A, B ...`, ...).
+    pub names: Vec<String>,
 }
 
 /// A statement inside a model.

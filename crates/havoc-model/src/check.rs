@@ -148,6 +148,21 @@ pub fn check(lineage: &[(usize, &ast::ModelDecl)]) -> Result<Model, Vec<Diagnost
             model_outputs.push(out);
         }
     }
+    // Statements that failed to parse were reported by the parser; what they
+    // would have declared is missing here, so references to their names and
+    // whole-model findings would only repeat those errors.
+    // Likewise for parameters whose declaration the checker rejected.
+    let broken_names: Vec<String> = lineage
+        .iter()
+        .flat_map(|(_, d)| d.broken.names.iter().cloned())
+        .chain(cx.failed_params.iter().cloned())
+        .collect();
+    cx.errors
+        .retain(|d| !broken_names.iter().any(|n| is_unknown_name(d, n)));
+    let any_broken = lineage.iter().any(|(_, d)| d.broken.statements > 0);
+    if any_broken {
+        return Err(cx.errors);
+    }
     if cx.dofs.is_empty() && cx.errors.is_empty() {
         let file = lineage.last().map_or(0, |l| l.0);
         cx.errors.push(
@@ -213,6 +228,9 @@ struct Checker {
     body_points: Vec<Vec<(String, Loc)>>,
     checks: Vec<ValueCheck>,
     errors: Vec<Diagnostic>,
+    /// Parameters whose declaration was reported as wrong (unknown kind,
+    /// bad default): uses of them are not reported again as unknown.
+    failed_params: Vec<String>,
 }
 
 impl Checker {
@@ -318,6 +336,7 @@ impl Checker {
                 ));
             }
             self.err(file, d);
+            self.failed_params.push(p.name.text.clone());
             return;
         };
         if !self.declare(file, &p.name, Entity::Param) {
@@ -366,7 +385,10 @@ impl Checker {
             }
             _ => None,
         };
-        let Some(default) = default else { return };
+        let Some(default) = default else {
+            self.failed_params.push(p.name.text.clone());
+            return;
+        };
         if kind.non_negative() && default < 0.0 {
             self.err(
                 file,
@@ -379,6 +401,7 @@ impl Checker {
                     p.default.span,
                 ),
             );
+            self.failed_params.push(p.name.text.clone());
             return;
         }
         self.params.push(Param {
@@ -723,6 +746,7 @@ impl Checker {
     }
 
     fn unknown(&self, name: &Name, what: &str) -> Diagnostic {
+        // The message format is read back by `is_unknown_name`.
         let candidates: Vec<&str> = self
             .names
             .keys()
@@ -1282,4 +1306,12 @@ impl Checker {
             }
         }
     }
+}
+
+/// Whether `d` reports `name` as undeclared ("unknown point `a`", from
+/// `Checker::unknown`, or "unknown parameter `a`", from the lowering).
+fn is_unknown_name(d: &Diagnostic, name: &str) -> bool {
+    ["point", "body", "DOF", "parameter"]
+        .iter()
+        .any(|what| d.message == format!("unknown {what} `{name}`"))
 }

@@ -202,10 +202,13 @@ impl Sources {
         out
     }
 
-    /// Renders several diagnostics, errors and warnings in source order.
+    /// Renders several diagnostics, errors and warnings in source order
+    /// (file, line, column; unlocated ones first), whichever stage found them.
     pub fn render_all(&self, diags: &[Diagnostic]) -> String {
-        diags
-            .iter()
+        let mut ordered: Vec<&Diagnostic> = diags.iter().collect();
+        ordered.sort_by_key(|d| d.span.map(|s| (d.file, s.start())));
+        ordered
+            .into_iter()
             .map(|d| self.render(d))
             .collect::<Vec<_>>()
             .join("\n")

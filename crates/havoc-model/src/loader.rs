@@ -38,10 +38,7 @@ impl Loader {
         let text = match read_model_file(path) {
             Ok(t) => t,
             Err(e) => {
-                self.diagnostics.push(Diagnostic::unlocated(format!(
-                    "cannot read {}: {e}",
-                    path.display()
-                )));
+                self.diagnostics.push(Diagnostic::unlocated(e));
                 return None;
             }
         };
@@ -233,22 +230,31 @@ impl Loader {
 /// The largest model file read (a model is text; anything larger is a mistake).
 const MAX_FILE_BYTES: u64 = 16 << 20;
 
-/// Reads a model file: a regular file of bounded size, as UTF-8.
-fn read_model_file(path: &Path) -> std::io::Result<String> {
-    let meta = std::fs::metadata(path)?;
+/// The text of a model file, or the message saying why it has none: not
+/// readable, not a regular file, too large, or not UTF-8 (located at the
+/// first byte that is not).
+fn read_model_file(path: &Path) -> Result<String, String> {
+    let cannot = |why: &dyn std::fmt::Display| format!("cannot read {}: {why}", path.display());
+    let meta = std::fs::metadata(path).map_err(|e| cannot(&e))?;
     if !meta.is_file() {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "not a regular file",
-        ));
+        return Err(cannot(&"not a regular file"));
     }
     if meta.len() > MAX_FILE_BYTES {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            format!("larger than {} MiB", MAX_FILE_BYTES >> 20),
-        ));
+        return Err(cannot(&format!("larger than {} MiB", MAX_FILE_BYTES >> 20)));
     }
-    std::fs::read_to_string(path)
+    let bytes = std::fs::read(path).map_err(|e| cannot(&e))?;
+    String::from_utf8(bytes).map_err(|e| {
+        let bytes = e.as_bytes();
+        let valid = e.utf8_error().valid_up_to();
+        let before = String::from_utf8_lossy(&bytes[..valid]);
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        format!(
+            "{}:{line}:{column}: not UTF-8 text (byte 0x{:02x}); model files must be UTF-8",
+            path.display(),
+            bytes[valid]
+        )
+    })
 }
 
 /// Loads a file and checks a model of it (its last model unless `name` is given).

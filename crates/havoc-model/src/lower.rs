@@ -31,6 +31,18 @@ pub fn example_unit(dim: Dim) -> String {
         .unwrap_or_else(|| dim.to_string())
 }
 
+/// Help for a name that is a unit symbol followed by digits (`mm2`, `s2`):
+/// a unit's power is written with `^`, and without it the name is read as a
+/// parameter.
+fn unit_power_typo(name: &str) -> Option<String> {
+    let digits = name.trim_start_matches(|c: char| !c.is_ascii_digit());
+    let symbol = &name[..name.len() - digits.len()];
+    let is_power = !digits.is_empty()
+        && digits.chars().all(|c| c.is_ascii_digit())
+        && units::lookup(symbol).is_some();
+    is_power.then(|| format!("a unit's power is written with `^`: `{symbol}^{digits}`"))
+}
+
 fn describe(dim: Dim) -> String {
     match units::KINDS.iter().find(|k| k.dim == dim) {
         Some(k) if k.name == "ratio" => "a pure number".to_string(),
@@ -116,18 +128,33 @@ impl Lowerer<'_> {
                 match found {
                     Some(i) if self.allow_params => Ok((Expr::Param(i), self.params[i].kind.dim)),
                     Some(_) => Err(Diagnostic::error(
-                        format!("`{}` is a parameter; here only a constant value is allowed", n.text),
+                        format!(
+                            "`{}` is a parameter; here only a constant value is allowed",
+                            n.text
+                        ),
                         n.span,
                     )),
-                    None if !self.allow_params => Err(Diagnostic::error(
-                        format!("`{}` is not a number: this value must be a finite constant with its unit, such as 5000 N/m", n.text),
-                        n.span,
-                    )),
+                    None if !self.allow_params => {
+                        let d = Diagnostic::error(
+                            format!("`{}` is not a number: this value must be a finite constant with its unit, such as 5000 N/m", n.text),
+                            n.span,
+                        );
+                        Err(match unit_power_typo(&n.text) {
+                            Some(help) => d.with_help(help),
+                            None => d,
+                        })
+                    }
                     None => {
-                        let names: Vec<&str> = self.params.iter().map(|p| p.name.as_str()).collect();
-                        let mut d = Diagnostic::error(format!("unknown parameter `{}`", n.text), n.span)
-                            .with_label("not a parameter of this model");
-                        if let Some(s) = crate::suggest::closest(&n.text, names.iter().copied()) {
+                        let names: Vec<&str> =
+                            self.params.iter().map(|p| p.name.as_str()).collect();
+                        let mut d =
+                            Diagnostic::error(format!("unknown parameter `{}`", n.text), n.span)
+                                .with_label("not a parameter of this model");
+                        if let Some(help) = unit_power_typo(&n.text) {
+                            d = d.with_help(help);
+                        } else if let Some(s) =
+                            crate::suggest::closest(&n.text, names.iter().copied())
+                        {
                             d = d.with_help(format!("did you mean `{s}`?"));
                         } else if units::lookup(&n.text).is_some() {
                             d = d.with_help("a unit follows a number, as in `2 kg`");

@@ -257,11 +257,16 @@ fn parse_item(input: ParseStream) -> syn::Result<Item> {
             expect_end(input)?;
             let mut stmts = Vec::new();
             let mut errors = Vec::new();
+            let mut broken = Broken::default();
             for chunk in split_statements(body) {
                 let last = chunk.last_span;
-                match parse_stmt.parse2(chunk.tokens) {
+                match parse_stmt.parse2(chunk.tokens.clone()) {
                     Ok(s) => stmts.push(s),
-                    Err(e) => errors.extend(from_syn(e, last)),
+                    Err(e) => {
+                        errors.extend(from_syn(e, last));
+                        broken.statements += 1;
+                        broken.names.extend(declared_names(chunk.tokens));
+                    }
                 }
             }
             Ok(Item::Model(
@@ -270,6 +275,7 @@ fn parse_item(input: ParseStream) -> syn::Result<Item> {
                     name,
                     extends,
                     stmts,
+                    broken,
                 },
                 errors,
             ))
@@ -279,6 +285,38 @@ fn parse_item(input: ParseStream) -> syn::Result<Item> {
             format!("expected `model` or `import`, found `{other}`"),
         )),
     }
+}
+
+/// The names a statement declares, read off its tokens without parsing it
+/// (it failed to parse): the names after a declaring keyword, up to the first
+/// token that is neither a name nor a comma (`node a, b: y` gives a and b),
+/// and a body's DOF names in parentheses (`body arm(ax, ay, ar)`).
+fn declared_names(tokens: TokenStream) -> Vec<String> {
+    const DECLARING: [&str; 11] = [
+        "param", "input", "mass", "node", "body", "link", "spring", "damper", "torsion", "preload",
+        "output",
+    ];
+    let mut tokens = tokens.into_iter();
+    match tokens.next() {
+        Some(TokenTree::Ident(kw)) if DECLARING.contains(&kw.to_string().as_str()) => {}
+        _ => return Vec::new(),
+    }
+    let mut names = Vec::new();
+    for tt in tokens {
+        match tt {
+            TokenTree::Ident(name) => names.push(name.to_string()),
+            TokenTree::Punct(p) if p.as_char() == ',' => {}
+            TokenTree::Group(g) if g.delimiter() == proc_macro2::Delimiter::Parenthesis => {
+                names.extend(g.stream().into_iter().filter_map(|t| match t {
+                    TokenTree::Ident(i) => Some(i.to_string()),
+                    _ => None,
+                }));
+                break;
+            }
+            _ => break,
+        }
+    }
+    names
 }
 
 fn expect_end(input: ParseStream) -> syn::Result<()> {
