@@ -229,3 +229,55 @@ fn tune_dva_writes_a_tuned_model_that_loads() {
         assert!(run.stderr.contains(bad.2), "{}", run.stderr);
     }
 }
+
+#[test]
+fn tune_dva_never_ends_worse_than_its_starts_or_off_in_a_limit() {
+    // On the forearm absorber for the band RMS of |HTF| over 10-100 Hz, Den
+    // Hartog's tuning (aimed at the 10.5 Hz mode's peak) is worse than the
+    // bundled design, and a local search from it alone ran off to the rigid
+    // limit (Ki ~ 1e16 N/m) at 0.2756, above the bundled 0.2632. The tuned
+    // design, measured here independently, must beat both starts, with a
+    // stiffness of a real spring.
+    let path = model_path("hand8_isolator_dva");
+    let run = havoc(&[
+        "tune-dva",
+        path.to_str().unwrap(),
+        "--absorber",
+        "absorber",
+        "--objective",
+        "rms:HTF:10:100",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let doc: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let model = load(&path);
+    let eqs = havoc_model::derive(&model);
+    let o = model.outputs.iter().position(|x| x.name == "HTF").unwrap();
+    let rms_with = |ki: f64, ci: f64| {
+        let mut v = model.defaults();
+        v[model.param_index("Ki").unwrap()] = ki;
+        v[model.param_index("Ci").unwrap()] = ci;
+        let mut s = Solver::new(&eqs, &v);
+        havoc::sweep::output_rms(&mut s, 10.0, 100.0, 0.01).unwrap()[o]
+    };
+    let defaults = model.defaults();
+    let bundled = rms_with(
+        defaults[model.param_index("Ki").unwrap()],
+        defaults[model.param_index("Ci").unwrap()],
+    );
+    let dh = &doc["den_hartog"];
+    let den_hartog = rms_with(
+        dh["stiffness"].as_f64().unwrap(),
+        dh["damping"].as_f64().unwrap(),
+    );
+    let (ki, ci) = (
+        doc["tuned"]["Ki"].as_f64().unwrap(),
+        doc["tuned"]["Ci"].as_f64().unwrap(),
+    );
+    let tuned = rms_with(ki, ci);
+    assert!(den_hartog > bundled, "{den_hartog} vs {bundled}");
+    assert!(tuned <= bundled * (1.0 + 1e-9), "{tuned} vs {bundled}");
+    assert!(ki < 1e6, "Ki = {ki}");
+    assert!(!doc["at_bound"].as_bool().unwrap());
+}

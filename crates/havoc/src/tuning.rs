@@ -8,6 +8,13 @@
 //! gradients ([`crate::sensitivity`]). A peak objective is approached through
 //! p-norms of |T| over the band with growing p (smooth, so gradients apply),
 //! then measured exactly.
+//!
+//! Den Hartog's tuning targets the peak of one mode; for a band objective it
+//! can be a poor start, from which a local search runs to a worse local
+//! minimum (for a stiffness, the rigid limit). So the search also starts from
+//! the model's own values and from the best point of a coarse scan of
+//! absorber frequency and damping ratio, stays within four decades of Den
+//! Hartog's values, and the best exactly measured end point wins.
 
 use havoc_model::expr::Expr;
 use havoc_model::model::{Coupling, Point};
@@ -277,6 +284,33 @@ pub struct Tuned {
     pub damping: f64,
     /// Gradient evaluations used.
     pub evaluations: usize,
+    /// Which start the tuned values were found from.
+    pub found_from: Start,
+    /// Whether a tuned value ended on the search's bounds (four decades
+    /// around Den Hartog's, or the mass budget).
+    pub at_bound: bool,
+}
+
+/// The starts of the search.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Start {
+    /// Den Hartog's classical tuning.
+    DenHartog,
+    /// The values the model (with its settings) has.
+    Model,
+    /// The best point of a coarse scan of frequency ratio and damping ratio.
+    Scan,
+}
+
+impl Start {
+    /// A short description.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Start::DenHartog => "Den Hartog's tuning",
+            Start::Model => "the model's values",
+            Start::Scan => "a scan of frequency and damping ratio",
+        }
+    }
 }
 
 /// Frequencies of the band's grid.
@@ -377,20 +411,19 @@ fn smooth(
 /// An objective with its gradient, or None where the model is singular.
 type Smooth<'a> = dyn FnMut(&[f64]) -> Option<(f64, Vec<f64>)> + 'a;
 
-/// Minimises `f` over θ with BFGS and a backtracking line search; `upper`
-/// bounds some coordinates (projected). Returns the best θ.
+/// Minimises `f` over θ with BFGS and a backtracking line search, each
+/// coordinate kept within its (lower, upper) bounds by projection. Returns
+/// the best θ.
 fn bfgs(
     mut theta: Vec<f64>,
-    upper: &[Option<f64>],
+    bounds: &[(f64, f64)],
     f: &mut Smooth<'_>,
     count: &mut usize,
 ) -> Vec<f64> {
     let n = theta.len();
     let project = |t: &mut Vec<f64>| {
-        for (x, u) in t.iter_mut().zip(upper) {
-            if let Some(u) = u {
-                *x = x.min(*u);
-            }
+        for (x, &(lo, hi)) in t.iter_mut().zip(bounds) {
+            *x = x.clamp(lo, hi);
         }
     };
     project(&mut theta);
@@ -457,8 +490,9 @@ fn bfgs(
     theta
 }
 
-/// Tunes the absorber for the objective, from Den Hartog's start; the mass is
-/// tuned too when `mass_max` is given (up to that budget).
+/// Tunes the absorber for the objective (see the module's description of the
+/// starts and bounds); the mass is tuned too when `mass_max` is given (up to
+/// that budget).
 pub fn tune(
     eqs: &Equations,
     values: &[f64],
@@ -472,37 +506,78 @@ pub fn tune(
         v[abs.mass] = v[abs.mass].min(mm);
     }
     let start = den_hartog(eqs, &v, abs, objective)?;
-    v[abs.stiffness] = start.stiffness;
-    v[abs.damping] = start.damping;
-    let objective_start = measure(eqs, &v, objective)?;
+    let mut dh = v.clone();
+    dh[abs.stiffness] = start.stiffness;
+    dh[abs.damping] = start.damping;
+    let objective_start = measure(eqs, &dh, objective)?;
+
     let mut params = vec![abs.stiffness, abs.damping];
-    let mut upper = vec![None, None];
+    let decades = 4.0 * std::f64::consts::LN_10;
+    let around = |x: f64| (x.ln() - decades, x.ln() + decades);
+    let mut bounds = vec![around(start.stiffness), around(start.damping)];
     if let Some(mm) = mass_max {
         params.push(abs.mass);
-        upper.push(Some(mm.ln()));
+        bounds.push((mm.ln() - decades, mm.ln()));
     }
+    let inside = |t: &[f64]| {
+        t.iter()
+            .zip(&bounds)
+            .all(|(x, &(lo, hi))| *x >= lo && *x <= hi)
+    };
+    let theta_of = |w: &[f64]| -> Vec<f64> { params.iter().map(|&i| w[i].ln()).collect() };
+
+    let mut starts = vec![(Start::DenHartog, theta_of(&dh))];
+    let own = theta_of(&v);
+    if own.iter().all(|x| x.is_finite()) && inside(&own) {
+        starts.push((Start::Model, own));
+    }
+    if let Some(scan) = scan(eqs, &v, abs, objective, &start) {
+        starts.push((Start::Scan, theta_of(&scan)));
+    }
+
     let sd = SymbolicDerivatives::new(eqs, &params);
-    let mut theta: Vec<f64> = params.iter().map(|&i| v[i].ln()).collect();
-    let mut evaluations = 0;
     let stages: &[f64] = match objective.kind {
         Kind::Rms => &[1.0],
         Kind::Peak => &[8.0, 32.0, 128.0, 512.0, 2048.0],
     };
-    for &p_norm in stages {
-        let base = v.clone();
-        let mut f = |t: &[f64]| {
-            let mut w = base.clone();
-            for (k, &i) in params.iter().enumerate() {
-                w[i] = t[k].exp();
+    // The searches are independent: one per core.
+    use rayon::prelude::*;
+    let ends: Vec<(Option<f64>, Vec<f64>, Start, usize)> = starts
+        .into_par_iter()
+        .map(|(from, mut theta)| {
+            let mut evaluations = 0;
+            let mut w = v.clone();
+            for &p_norm in stages {
+                let base = w.clone();
+                let mut f = |t: &[f64]| {
+                    let mut x = base.clone();
+                    for (k, &i) in params.iter().enumerate() {
+                        x[i] = t[k].exp();
+                    }
+                    smooth(eqs, &sd, &x, objective, p_norm)
+                };
+                theta = bfgs(theta, &bounds, &mut f, &mut evaluations);
+                for (k, &i) in params.iter().enumerate() {
+                    w[i] = theta[k].exp();
+                }
             }
-            smooth(eqs, &sd, &w, objective, p_norm)
-        };
-        theta = bfgs(theta, &upper, &mut f, &mut evaluations);
-        for (k, &i) in params.iter().enumerate() {
-            v[i] = theta[k].exp();
-        }
+            (measure(eqs, &w, objective).ok(), theta, from, evaluations)
+        })
+        .collect();
+    let evaluations = ends.iter().map(|e| e.3).sum();
+    // The first of equal ends wins, so the order of the starts breaks ties.
+    let (objective_after, theta, found_from) = ends
+        .into_iter()
+        .filter_map(|(o, theta, from, _)| o.map(|o| (o, theta, from)))
+        .reduce(|a, b| if b.0 < a.0 { b } else { a })
+        .ok_or("the search found no point where the model can be solved")?;
+    for (k, &i) in params.iter().enumerate() {
+        v[i] = theta[k].exp();
     }
-    let objective_after = measure(eqs, &v, objective)?;
+    let at_bound = theta
+        .iter()
+        .zip(&bounds)
+        .any(|(x, &(lo, hi))| (x - lo).abs() < 1e-9 || (x - hi).abs() < 1e-9);
     Ok(Tuned {
         start,
         objective_before,
@@ -512,5 +587,37 @@ pub fn tune(
         stiffness: v[abs.stiffness],
         damping: v[abs.damping],
         evaluations,
+        found_from,
+        at_bound,
     })
+}
+
+/// The best point, by the exact objective, of a coarse scan around Den
+/// Hartog's tuning: absorber frequency ratio 1/4 to 4 and damping ratio
+/// 0.01 to 1, each in log steps.
+fn scan(
+    eqs: &Equations,
+    values: &[f64],
+    abs: &Absorber,
+    objective: &Objective,
+    start: &DenHartog,
+) -> Option<Vec<f64>> {
+    let m = values[abs.mass];
+    let mut best: Option<(f64, Vec<f64>)> = None;
+    for i in 0..9 {
+        let ratio = 4f64.powf(-1.0 + 2.0 * i as f64 / 8.0);
+        let wa = 2.0 * std::f64::consts::PI * start.absorber_hz * ratio;
+        for j in 0..5 {
+            let zeta = 10f64.powf(-2.0 + 2.0 * j as f64 / 4.0);
+            let mut w = values.to_vec();
+            w[abs.stiffness] = m * wa * wa;
+            w[abs.damping] = 2.0 * zeta * m * wa;
+            if let Ok(o) = measure(eqs, &w, objective) {
+                if best.as_ref().is_none_or(|(b, _)| o < *b) {
+                    best = Some((o, w));
+                }
+            }
+        }
+    }
+    best.map(|(_, w)| w)
 }

@@ -20,9 +20,10 @@ pub struct Args {
     /// What to minimise: `rms:OUTPUT:F1:F2` or `peak:OUTPUT:F1:F2` (Hz).
     #[arg(long)]
     objective: String,
-    /// Tune the absorber's mass too, up to this many kg.
+    /// Tune the absorber's mass too, up to this mass: kg, or a value with
+    /// its unit (`0.3`, `0.3 kg`, `250 g`).
     #[arg(long, value_name = "KG")]
-    mass_max: Option<f64>,
+    mass_max: Option<String>,
     /// Write the model with the tuned values here.
     #[arg(short, long, value_name = "TUNED.havoc")]
     output: Option<PathBuf>,
@@ -33,19 +34,28 @@ pub struct Args {
 
 /// Runs `havoc tune-dva`.
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
-    if let Some(m) = args.mass_max {
-        if !(m.is_finite() && m > 0.0) {
-            return fail(format!(
-                "--mass-max {m}: the mass budget must be a positive number of kg"
-            ));
-        }
-    }
     let l = load(&args.model, err)?;
     let objective = tuning::parse_objective(&args.objective, &l.model)
         .map_err(|e| Failure(format!("error: {e}")))?;
     let abs = tuning::find_absorber(&l.model, &args.absorber)
         .map_err(|e| Failure(format!("error: {e}")))?;
-    let t = tuning::tune(&l.eqs, &l.values, &abs, &objective, args.mass_max)
+    let mass_max = match &args.mass_max {
+        None => None,
+        Some(text) => {
+            let m = match text.trim().parse::<f64>() {
+                Ok(kg) => kg,
+                Err(_) => havoc_model::settings::parse_quantity(&l.model, abs.mass, text)
+                    .map_err(|e| Failure(format!("error: --mass-max {text}: {e}")))?,
+            };
+            if !(m.is_finite() && m > 0.0) {
+                return fail(format!(
+                    "--mass-max {text}: the mass budget must be a positive mass"
+                ));
+            }
+            Some(m)
+        }
+    };
+    let t = tuning::tune(&l.eqs, &l.values, &abs, &objective, mass_max)
         .map_err(|e| Failure(format!("error: {e}")))?;
     let name = |i: usize| l.model.params[i].name.clone();
     let kind = if objective.kind == Kind::Rms {
@@ -80,6 +90,8 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                 "after": t.objective_after,
                 "tuned": {name(abs.mass): t.mass, name(abs.stiffness): t.stiffness, name(abs.damping): t.damping},
                 "evaluations": t.evaluations,
+                "found_from": t.found_from.describe(),
+                "at_bound": t.at_bound,
             });
             writeln!(
                 out,
@@ -131,6 +143,16 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                 f(t.objective_start),
                 f(t.objective_after),
                 t.evaluations
+            )?;
+            writeln!(
+                out,
+                "            found from {}{}",
+                t.found_from.describe(),
+                if t.at_bound {
+                    "; a value is at the search's bound (four decades around Den Hartog's, or the mass budget)"
+                } else {
+                    ""
+                }
             )?;
             if let Some(p) = &args.output {
                 writeln!(out, "wrote {}", p.display())?;
