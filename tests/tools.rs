@@ -386,6 +386,15 @@ fn montecarlo_rejects_bad_distributions() {
         ("Kw=uniform:6kN/m:5kN/m", "reversed"),
         ("Kx=normal:1N/m:1%", "no parameter `Kx`"),
         ("Kw=normal:5e3kg:1%", "wrong unit"),
+        (
+            "beta=uniform:0deg:200deg",
+            "reaches outside the values `beta` may take (0 deg ..= 180 deg)",
+        ),
+        ("beta=normal:190deg:5deg", "the mean lies outside"),
+        (
+            "Kw=uniform:-5N/m:5kN/m",
+            "reaches outside the values `Kw` may take (at least 0 N/m)",
+        ),
     ] {
         let r = havoc(&[
             "montecarlo",
@@ -459,4 +468,100 @@ fn a_sampled_handle_signal_carried_to_the_wrist() {
         "{} vs {t}",
         wrist / handle
     );
+}
+
+#[test]
+fn montecarlo_draws_stay_in_the_support_and_invalid_sets_are_drawn_again() {
+    use havoc::montecarlo::{run, Campaign, Dist, Varied};
+    use std::sync::Mutex;
+    let m = load(&model_path("hand8"));
+    let eqs = havoc_model::derive(&m);
+    let (beta, kw) = (m.param_index("beta").unwrap(), m.param_index("Kw").unwrap());
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    // A normal around 170 deg with a 30 deg spread, truncated to 0..=180 deg;
+    // and Kw, whose sets below 4 kN/m the validity test rejects.
+    let campaign = Campaign {
+        varied: vec![
+            Varied {
+                param: beta,
+                dist: Dist::Normal {
+                    mean: 170f64.to_radians(),
+                    sd: 30f64.to_radians(),
+                },
+                support: (0.0, 2.0 * half_pi),
+            },
+            Varied {
+                param: kw,
+                dist: Dist::Normal { mean: 5e3, sd: 1e3 },
+                support: (0.0, f64::INFINITY),
+            },
+        ],
+        samples: 400,
+        seed: 3,
+        freqs: vec![10.0],
+        rms_band: None,
+    };
+    let seen = Mutex::new((f64::NEG_INFINITY, 0usize, 0usize));
+    let valid = |v: &[f64]| {
+        let mut s = seen.lock().unwrap();
+        s.0 = s.0.max(v[beta]);
+        s.1 += 1;
+        let ok = v[kw] >= 4e3;
+        s.2 += usize::from(!ok);
+        ok
+    };
+    let bands = run(&eqs, &m.defaults(), &campaign, &valid, &|| {}).unwrap();
+    let (max_beta, tested, rejected) = *seen.lock().unwrap();
+    assert!(max_beta <= 2.0 * half_pi, "beta drawn at {max_beta} rad");
+    // About half the draws of beta fall above 180 deg and are drawn again
+    // before the set is tested, so the largest seen is near the edge.
+    assert!(max_beta > 2.0 * half_pi - 0.05);
+    assert_eq!(bands.redrawn, rejected);
+    assert_eq!(tested, campaign.samples + rejected);
+    // P(Kw < 4 kN/m) = 15.9 % of each set: about 75 of 475 tested sets.
+    assert!((40..120).contains(&rejected), "{rejected} rejected");
+}
+
+#[test]
+fn the_shareable_validity_test_agrees_with_validate() {
+    // Parameter sets around the defaults, scaled by -0.5..2 (so some values go
+    // negative or out of range): Validity::holds must accept exactly the sets
+    // that Model::validate reports nothing for.
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for name in ["hand8", "hand8_isolator_dva", "sdof_absorber"] {
+        let m = load(&model_path(name));
+        let validity = m.validity();
+        let (mut accepted, mut refused) = (0, 0);
+        for _ in 0..300 {
+            let v: Vec<f64> = m
+                .defaults()
+                .iter()
+                .map(|d| {
+                    let u = next();
+                    if u < 0.8 {
+                        *d
+                    } else {
+                        d * (-0.5 + 2.5 * next())
+                    }
+                })
+                .collect();
+            let holds = validity.holds(&v);
+            assert_eq!(holds, m.validate(&v).is_empty(), "{name}: {v:?}");
+            if holds {
+                accepted += 1;
+            } else {
+                refused += 1;
+            }
+        }
+        assert!(
+            accepted > 10 && refused > 10,
+            "{name}: {accepted} / {refused}"
+        );
+    }
 }

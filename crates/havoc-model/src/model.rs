@@ -200,6 +200,41 @@ pub enum Rule {
     NonNegative,
 }
 
+impl Rule {
+    /// Whether `v` satisfies the rule.
+    pub fn holds(self, v: f64) -> bool {
+        match self {
+            Rule::Finite => v.is_finite(),
+            Rule::Positive => v.is_finite() && v > 0.0,
+            Rule::NonNegative => v.is_finite() && v >= 0.0,
+        }
+    }
+}
+
+/// The rules of [`Model::validate`] without the locations and messages:
+/// cheap, and shareable between threads (a sampler's test of each draw).
+#[derive(Clone, Debug)]
+pub struct Validity {
+    ranges: Vec<Option<(f64, f64)>>,
+    checks: Vec<(Expr, Rule)>,
+}
+
+impl Validity {
+    /// Whether [`Model::validate`] would accept `values`.
+    pub fn holds(&self, values: &[f64]) -> bool {
+        let in_range = self
+            .ranges
+            .iter()
+            .zip(values)
+            .all(|(r, &v)| v.is_finite() && r.is_none_or(|(lo, hi)| v >= lo && v <= hi));
+        in_range
+            && self
+                .checks
+                .iter()
+                .all(|(e, rule)| rule.holds(e.eval(values)))
+    }
+}
+
 /// A value to check at every parameter set.
 #[derive(Clone, Debug)]
 pub struct ValueCheck {
@@ -275,6 +310,18 @@ impl Model {
         matches!(self.dofs[i].kind, DofKind::Node(_))
     }
 
+    /// [`Model::validate`]'s rules alone, for testing many parameter sets.
+    pub fn validity(&self) -> Validity {
+        Validity {
+            ranges: self.params.iter().map(|p| p.range).collect(),
+            checks: self
+                .checks
+                .iter()
+                .map(|c| (c.expr.clone(), c.rule))
+                .collect(),
+        }
+    }
+
     /// Checks the values at a parameter set: ranges and physical rules.
     /// Returns every violation, each located where the value was written.
     pub fn validate(&self, values: &[f64]) -> Vec<Diagnostic> {
@@ -304,12 +351,7 @@ impl Model {
         }
         for c in &self.checks {
             let v = c.expr.eval(values);
-            let ok = match c.rule {
-                Rule::Finite => v.is_finite(),
-                Rule::Positive => v.is_finite() && v > 0.0,
-                Rule::NonNegative => v.is_finite() && v >= 0.0,
-            };
-            if !ok {
+            if !c.rule.holds(v) {
                 let want = match c.rule {
                     Rule::Finite => "finite",
                     Rule::Positive => "finite and positive",

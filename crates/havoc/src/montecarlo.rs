@@ -17,7 +17,8 @@ use crate::sweep::{band_rms, Grid};
 /// A parameter's distribution (SI).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Dist {
-    /// Normal with mean and standard deviation; truncated at zero for quantities that cannot be negative.
+    /// Normal with mean and standard deviation, truncated to the parameter's
+    /// support (see [`Varied::support`]).
     Normal {
         /// Mean.
         mean: f64,
@@ -40,8 +41,10 @@ pub struct Varied {
     pub param: usize,
     /// Its distribution.
     pub dist: Dist,
-    /// Whether draws below zero are rejected (stiffness, mass, ...).
-    pub non_negative: bool,
+    /// Where a draw may fall (SI, inclusive): the parameter's declared
+    /// range, and not below zero for a quantity that cannot be negative
+    /// (stiffness, mass, ...). Draws outside are drawn again.
+    pub support: (f64, f64),
 }
 
 /// The percentile bands.
@@ -55,6 +58,9 @@ pub struct Bands {
     pub rms: Option<[Vec<f64>; 3]>,
     /// Number of samples.
     pub samples: usize,
+    /// Draws rejected because the sampled parameter set was not a valid
+    /// model (a derived value out of its domain) and drawn again.
+    pub redrawn: usize,
 }
 
 /// The percentiles the bands report.
@@ -92,11 +98,11 @@ fn draw(v: &Varied, rng: &mut ChaCha8Rng) -> Result<f64, String> {
                 }
             }
         };
-        if !v.non_negative || x >= 0.0 {
+        if x >= v.support.0 && x <= v.support.1 {
             return Ok(x);
         }
     }
-    Err("a distribution puts almost all of its mass below zero for a quantity that cannot be negative".into())
+    Err("a distribution puts almost all of its mass outside the parameter's allowed values".into())
 }
 
 /// What to sample and where to look.
@@ -116,12 +122,14 @@ pub struct Campaign {
 
 // The percentile tables are indexed [percentile][freq][output] in parallel.
 #[allow(clippy::needless_range_loop)]
-/// Runs the Monte Carlo around the parameter values `base`; `tick` is called
-/// after each sample.
+/// Runs the Monte Carlo around the parameter values `base`; a sampled set
+/// that `valid` rejects (e.g. a derived stiffness below zero) is drawn
+/// again; `tick` is called after each sample.
 pub fn run(
     eqs: &Equations,
     base: &[f64],
     c: &Campaign,
+    valid: &(dyn Fn(&[f64]) -> bool + Sync),
     tick: &(dyn Fn() + Sync),
 ) -> Result<Bands, String> {
     let (varied, samples, seed, freqs, rms_band) =
@@ -131,14 +139,26 @@ pub fn run(
         Some((a, b, step)) => Some(Grid::with_step(a, b, step)?.freqs()),
         None => None,
     };
-    let per_sample: Vec<(Vec<Vec<f64>>, Vec<f64>)> = (0..samples)
+    let per_sample: Vec<(Vec<Vec<f64>>, Vec<f64>, usize)> = (0..samples)
         .into_par_iter()
         .map(|i| {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             rng.set_stream(i as u64);
             let mut values = base.to_vec();
-            for v in varied {
-                values[v.param] = draw(v, &mut rng)?;
+            let mut redrawn = 0;
+            loop {
+                for v in varied {
+                    values[v.param] = draw(v, &mut rng)?;
+                }
+                if valid(&values) {
+                    break;
+                }
+                redrawn += 1;
+                if redrawn == 1000 {
+                    return Err(format!(
+                        "sample {i}: 1000 draws in a row gave parameter sets that are not a valid model"
+                    ));
+                }
             }
             let mut s = Solver::new(eqs, &values);
             let mut mags = Vec::with_capacity(freqs.len());
@@ -164,7 +184,7 @@ pub fn run(
                 None => Vec::new(),
             };
             tick();
-            Ok((mags, rms))
+            Ok((mags, rms, redrawn))
         })
         .collect::<Result<_, String>>()?;
     let pick = |values: &mut Vec<f64>| -> [f64; 3] {
@@ -201,5 +221,6 @@ pub fn run(
         magnitude,
         rms,
         samples,
+        redrawn: per_sample.iter().map(|s| s.2).sum(),
     })
 }

@@ -100,10 +100,42 @@ fn parse_vary(model: &havoc_model::Model, spec: &str) -> Result<Varied, Failure>
         }
         _ => return Err(bad("expected normal:MEAN:SD or uniform:LO:HI".into())),
     };
+    // Draws stay where the parameter is valid: its declared range, and not
+    // below zero for a quantity that cannot be negative.
+    let p = &model.params[index];
+    let floor = if p.kind.non_negative() {
+        0.0
+    } else {
+        f64::NEG_INFINITY
+    };
+    let (lo, hi) = match p.range {
+        Some((lo, hi)) => (lo.max(floor), hi),
+        None => (floor, f64::INFINITY),
+    };
+    let allowed = || match (lo.is_finite(), hi.is_finite()) {
+        (true, true) => format!("{} ..= {}", p.format(lo), p.format(hi)),
+        (true, false) => format!("at least {}", p.format(lo)),
+        _ => format!("at most {}", p.format(hi)),
+    };
+    match dist {
+        Dist::Uniform { lo: a, hi: b } if a < lo || b > hi => {
+            return Err(bad(format!(
+                "the distribution reaches outside the values `{name}` may take ({})",
+                allowed()
+            )))
+        }
+        Dist::Normal { mean, .. } if mean < lo || mean > hi => {
+            return Err(bad(format!(
+                "the mean lies outside the values `{name}` may take ({})",
+                allowed()
+            )))
+        }
+        _ => {}
+    }
     Ok(Varied {
         param: index,
         dist,
-        non_negative: model.params[index].kind.non_negative(),
+        support: (lo, hi),
     })
 }
 
@@ -171,8 +203,13 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         freqs,
         rms_band,
     };
+    // Each draw is checked like a --set would be (the model itself holds
+    // source spans, which are not shared between threads).
+    let validity = l.model.validity();
+    let valid = |values: &[f64]| validity.holds(values);
+    let (eqs, values) = (&l.eqs, &l.values);
     let bands = pool
-        .install(|| montecarlo::run(&l.eqs, &l.values, &campaign, &tick))
+        .install(|| montecarlo::run(eqs, values, &campaign, &valid, &tick))
         .map_err(|e| Failure(format!("error: {e}")))?;
     bar.finish_and_clear();
     let names: Vec<&str> = l.model.outputs.iter().map(|o| o.name.as_str()).collect();
@@ -262,10 +299,39 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         writeln!(
             out,
             "{}",
-            json!({"samples": bands.samples, "seed": args.seed, "freq_hz": bands.freqs, "magnitude": mags, "rms": rms})
+            json!({"samples": bands.samples, "seed": args.seed, "redrawn": bands.redrawn, "freq_hz": bands.freqs, "magnitude": mags, "rms": rms})
         )?;
     } else {
         writeln!(out, "{} samples, seed {}", bands.samples, args.seed)?;
+        if bands.redrawn > 0 {
+            writeln!(
+                out,
+                "  {} draws were not a valid model (a derived value out of its domain) and were drawn again",
+                bands.redrawn
+            )?;
+        }
+        // A few frequencies are listed; a range goes to the CSV, JSON or figure.
+        const LISTED: usize = 12;
+        if bands.freqs.len() <= LISTED {
+            for (i, f) in bands.freqs.iter().enumerate() {
+                for (o, n) in names.iter().enumerate() {
+                    writeln!(
+                        out,
+                        "  |{n}| at {} Hz: 5 % {:.6}  50 % {:.6}  95 % {:.6}",
+                        havoc_model::units::format_number(*f),
+                        bands.magnitude[0][i][o],
+                        bands.magnitude[1][i][o],
+                        bands.magnitude[2][i][o]
+                    )?;
+                }
+            }
+        } else if args.output.is_none() && args.figure.is_none() {
+            writeln!(
+                out,
+                "  |T| bands at {} frequencies: write them with -o FILE.csv, --figure PATH or --json",
+                bands.freqs.len()
+            )?;
+        }
         if let Some(r) = &bands.rms {
             for (o, n) in names.iter().enumerate() {
                 writeln!(
