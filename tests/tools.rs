@@ -565,3 +565,46 @@ fn the_shareable_validity_test_agrees_with_validate() {
         );
     }
 }
+
+#[test]
+fn isolator_settings_go_to_the_models_that_have_the_parameter() {
+    // Km1 belongs to the isolator, so only the isolated model has it: the
+    // base model's bands stay exactly as without the setting, the isolated
+    // ones change. A parameter that neither model has is an error naming both.
+    let (base, iso) = (model_path("hand8"), model_path("hand8_isolator"));
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "isolator",
+            base.to_str().unwrap(),
+            iso.to_str().unwrap(),
+            "--format",
+            "json",
+        ];
+        args.extend_from_slice(extra);
+        havoc(&args)
+    };
+    let plain = run(&[]);
+    let set = run(&["--set", "Km1=2e4N/m"]);
+    assert_eq!(set.code, 0, "{}", set.stderr);
+    let (a, b): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_str(&plain.stdout).unwrap(),
+        serde_json::from_str(&set.stdout).unwrap(),
+    );
+    for (x, y) in a["bands"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(b["bands"].as_array().unwrap())
+    {
+        assert_eq!(x["base"], y["base"]);
+        assert_ne!(x["isolated"], y["isolated"]);
+    }
+    let neither = run(&["--set", "Kzz=1N/m"]);
+    assert_eq!(neither.code, 2);
+    assert!(
+        neither.stderr.contains("no parameter `Kzz`")
+            && neither.stderr.contains("nor does model `hand8`"),
+        "{}",
+        neither.stderr
+    );
+}

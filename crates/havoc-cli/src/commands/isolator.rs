@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use havoc::isolator::{self, BANDS, TR_H_MAX, TR_M_MAX};
 use serde_json::json;
 
-use crate::common::{fail, load, Failure, ModelArgs, TextOrJson};
+use crate::common::{fail, load_checked, Failure, Loaded, TextOrJson};
 
 /// Arguments of `havoc isolator`.
 #[derive(clap::Args, Debug)]
@@ -32,22 +32,48 @@ pub struct Args {
 
 /// Runs `havoc isolator`.
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
-    let base = load(
-        &ModelArgs {
-            file: args.base.clone(),
-            model: None,
-            set: args.set.clone(),
-        },
-        err,
-    )?;
-    let iso = load(
-        &ModelArgs {
-            file: args.isolated.clone(),
-            model: None,
-            set: args.set.clone(),
-        },
-        err,
-    )?;
+    // Each setting goes to the models that have its parameter (the isolator's
+    // own parameters exist in the isolated model only); one that neither has
+    // is an error.
+    let base_model = load_checked(&args.base, None, err)?;
+    let iso_model = load_checked(&args.isolated, None, err)?;
+    let has = |m: &havoc_model::Model, s: &str| {
+        let name = s.split_once('=').map_or(s, |(n, _)| n).trim();
+        m.param_index(name).is_some()
+    };
+    for s in &args.set {
+        if !has(&base_model, s) && !has(&iso_model, s) {
+            // The base model's message names the parameter and its neighbours.
+            let settings = std::slice::from_ref(s);
+            if let Err(es) = havoc_model::apply_settings(&iso_model, settings) {
+                return fail(format!(
+                    "{} (nor does model `{}`)",
+                    es.join("; "),
+                    base_model.name
+                ));
+            }
+        }
+    }
+    let with_settings = |model: havoc_model::Model| {
+        let set: Vec<String> = args
+            .set
+            .iter()
+            .filter(|s| has(&model, s))
+            .cloned()
+            .collect();
+        let values = havoc_model::apply_settings(&model, &set).map_err(|es| {
+            Failure(
+                es.iter()
+                    .map(|e| format!("error: {e}"))
+                    .collect::<Vec<_>>()
+                    .join("\n"),
+            )
+        })?;
+        let eqs = havoc_model::derive(&model);
+        Ok::<_, Failure>(Loaded { model, eqs, values })
+    };
+    let base = with_settings(base_model)?;
+    let iso = with_settings(iso_model)?;
     let find = |m: &havoc_model::Model| {
         m.outputs
             .iter()
