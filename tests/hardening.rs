@@ -164,6 +164,32 @@ fn each_bad_input_is_one_line_and_exit_2() {
         ],
         "standard deviation",
     );
+    // Grids and campaigns too large to hold: refused before any allocation.
+    one_line_error(
+        &["sweep", sdof, "--freq", "1:1e12", "--step", "0.001"],
+        "a grid may have at most 50000000",
+    );
+    one_line_error(
+        &["sweep", sdof, "--freq", "1:10", "--points", "1000000000"],
+        "a grid may have at most 50000000",
+    );
+    one_line_error(
+        &[
+            "montecarlo",
+            m,
+            "--vary",
+            "Kw=normal:5e3N/m:10%",
+            "--at",
+            "10",
+            "--samples",
+            "100000000",
+        ],
+        "would keep 5.00e8 values",
+    );
+    one_line_error(
+        &["simulate", sdof, "--sine", "10:0.001:1e300"],
+        "steps is too many",
+    );
     // A model file that is not UTF-8: located at its first bad byte.
     one_line_error(
         &[

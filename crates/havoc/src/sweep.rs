@@ -22,9 +22,25 @@ pub enum Grid {
     List(Vec<f64>),
 }
 
+/// The most frequencies a grid may have: 50 million points are 400 MB of
+/// frequencies alone and minutes of output; more is a mistyped step or count.
+pub const MAX_POINTS: usize = 50_000_000;
+
+/// An error unless `points` is at most [`MAX_POINTS`].
+pub fn check_points(points: f64) -> Result<(), String> {
+    if points <= MAX_POINTS as f64 {
+        Ok(())
+    } else {
+        Err(format!(
+            "that is {points:.3e} frequencies; a grid may have at most {MAX_POINTS}"
+        ))
+    }
+}
+
 impl Grid {
     /// A uniform grid from `a` to `b` with spacing `step` (the last point is `b`
-    /// when the span is a whole number of steps, within rounding).
+    /// when the span is a whole number of steps, within rounding); at most
+    /// [`MAX_POINTS`] points.
     pub fn with_step(a: f64, b: f64, step: f64) -> Result<Grid, String> {
         if !(step > 0.0 && step.is_finite()) {
             return Err(format!(
@@ -32,6 +48,7 @@ impl Grid {
             ));
         }
         let spans = (b - a) / step;
+        check_points(spans + 1.0)?;
         let points = (spans + 1e-9).floor() as usize + 1;
         Ok(Grid::Range {
             a,

@@ -161,6 +161,8 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                     "--freq {spec}: needs 0 < A < B and at least 2 points"
                 ));
             }
+            havoc::sweep::check_points(args.points as f64)
+                .map_err(|e| Failure(format!("error: --points {}: {e}", args.points)))?;
             Grid::Range {
                 a,
                 b,
@@ -187,6 +189,10 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
             }
         }
     };
+    if let (Some(spec), Some((a, b, step))) = (&args.rms, rms_band) {
+        havoc::sweep::check_points((b - a) / step + 1.0)
+            .map_err(|e| Failure(format!("error: --rms {spec}: {e}")))?;
+    }
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(j) = args.jobs {
         builder = builder.num_threads(j);
@@ -196,6 +202,18 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         .map_err(|e| Failure(format!("error: {e}")))?;
     let bar = ProgressBar::new(args.samples as u64);
     let tick = || bar.inc(1);
+    // Every sample's |T| at every frequency is kept for the percentiles.
+    let kept = args.samples as f64 * freqs.len() as f64 * l.model.outputs.len().max(1) as f64;
+    const MAX_KEPT: f64 = 2e8;
+    if kept > MAX_KEPT {
+        return fail(format!(
+            "--samples {}: {} samples x {} frequencies x {} outputs would keep {kept:.2e} values; at most {MAX_KEPT:e} (fewer samples or frequencies)",
+            args.samples,
+            args.samples,
+            freqs.len(),
+            l.model.outputs.len()
+        ));
+    }
     let campaign = Campaign {
         varied,
         samples: args.samples,

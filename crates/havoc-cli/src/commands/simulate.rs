@@ -172,12 +172,13 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     if let Some(spec) = &args.sine {
         let (f, a, d) = parse_sine(spec)?;
         let dt = args.dt.unwrap_or(1.0 / (100.0 * f)).min(d);
-        let steps = (d / dt + 1e-9).floor() as usize;
-        if steps > 50_000_000 {
+        let steps = (d / dt + 1e-9).floor();
+        if steps > 50e6 {
             return fail(format!(
-                "--sine {spec} with --dt {dt}: {steps} steps is too many; use a larger --dt"
+                "--sine {spec} with --dt {dt}: {steps:.3e} steps is too many (at most 50 million); use a larger --dt"
             ));
         }
+        let steps = steps as usize;
         ss.simulate_sine(f, a, dt, steps, |t, q| rows.push((t, q.to_vec())));
     } else if let Some(path) = &args.input {
         let (t, x) = read_input(path)?;

@@ -108,6 +108,8 @@ fn grid(args: &Args) -> Result<Vec<f64>, Failure> {
             "--points {points}: a range needs at least 2 points"
         ));
     }
+    havoc::sweep::check_points(points as f64)
+        .map_err(|e| Failure(format!("error: --points {points}: {e}")))?;
     if args.log && a <= 0.0 {
         return fail(format!(
             "--freq {spec} --log: a logarithmic range must start above 0 Hz"
