@@ -164,6 +164,10 @@ fn each_bad_input_is_one_line_and_exit_2() {
         ],
         "standard deviation",
     );
+    one_line_error(
+        &["exposure", "--task", "5:20h", "--task", "3:5h"],
+        "more than a day",
+    );
     // Grids and campaigns too large to hold: refused before any allocation.
     one_line_error(
         &["sweep", sdof, "--freq", "1:1e12", "--step", "0.001"],

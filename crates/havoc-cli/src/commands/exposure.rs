@@ -90,6 +90,13 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         .map(|t| exposure::parse_task(t))
         .collect::<Result<_, _>>()
         .map_err(|e| Failure(format!("error: {e}")))?;
+    let day: f64 = tasks.iter().map(|t| t.hours).sum();
+    if day > 24.0 {
+        return fail(format!(
+            "--task: the tasks add up to {} h, more than a day; A(8) is a daily exposure",
+            havoc_model::units::format_number(day)
+        ));
+    }
     let mut doc = serde_json::Map::new();
     let mut text = String::new();
     if !tasks.is_empty() {
