@@ -19,6 +19,7 @@
 use havoc_model::expr::Expr;
 use havoc_model::model::{Coupling, Point};
 use havoc_model::{Equations, Model};
+use rayon::prelude::*;
 
 use crate::sensitivity::{self, SymbolicDerivatives};
 use crate::solver::Solver;
@@ -541,7 +542,6 @@ pub fn tune(
         Kind::Peak => &[8.0, 32.0, 128.0, 512.0, 2048.0],
     };
     // The searches are independent: one per core.
-    use rayon::prelude::*;
     let ends: Vec<(Option<f64>, Vec<f64>, Start, usize)> = starts
         .into_par_iter()
         .map(|(from, mut theta)| {
