@@ -288,7 +288,7 @@ pub struct Tuned {
     /// Which start the tuned values were found from.
     pub found_from: Start,
     /// Whether a tuned value ended on the search's bounds (four decades
-    /// around Den Hartog's, or the mass budget).
+    /// around Den Hartog's; the mass reaching its budget does not count).
     pub at_bound: bool,
 }
 
@@ -574,10 +574,16 @@ pub fn tune(
     for (k, &i) in params.iter().enumerate() {
         v[i] = theta[k].exp();
     }
+    // The mass reaching its budget is the expected end (more mass, more
+    // effect), not a sign that the box was too small.
     let at_bound = theta
         .iter()
         .zip(&bounds)
-        .any(|(x, &(lo, hi))| (x - lo).abs() < 1e-9 || (x - hi).abs() < 1e-9);
+        .enumerate()
+        .any(|(k, (x, &(lo, hi)))| {
+            let budget = k == 2;
+            (x - lo).abs() < 1e-9 || (!budget && (x - hi).abs() < 1e-9)
+        });
     Ok(Tuned {
         start,
         objective_before,

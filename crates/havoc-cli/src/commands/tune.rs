@@ -149,7 +149,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                 "            found from {}{}",
                 t.found_from.describe(),
                 if t.at_bound {
-                    "; a value is at the search's bound (four decades around Den Hartog's, or the mass budget)"
+                    "; a value is at the search's bound (four decades around Den Hartog's)"
                 } else {
                     ""
                 }
