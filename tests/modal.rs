@@ -124,3 +124,33 @@ fn a_rigid_body_mode_is_exactly_zero() {
         assert!(cubic(l).norm() < 1e-9 * 10000.0, "{l}");
     }
 }
+
+#[test]
+fn a_model_of_massless_nodes_has_first_order_modes_only() {
+    let path = havoc_tests::root().join("tests/fixtures/nodes_only.havoc");
+    let model = load(&path);
+    let eqs = havoc_model::derive(&model);
+    let num = eqs.evaluate(&model.defaults());
+    let u = undamped_modes(&num, &eqs.massless).unwrap();
+    assert!(u.freqs_hz.is_empty());
+    assert_eq!(u.shapes.shape(), (2, 0));
+    // Each node: c q' + k q = k x0 + c x0', eigenvalue -k/c.
+    let d = damped_modes(&num, &eqs.massless).unwrap();
+    let mut got: Vec<f64> = d.iter().map(|m| m.eigenvalue.re).collect();
+    got.sort_by(f64::total_cmp);
+    for (g, want) in got.iter().zip([-100.0 / 0.1, -100.0 / 92.0]) {
+        assert!(rel(*g, want) < 1e-12, "{g} vs {want}");
+    }
+    assert!(d
+        .iter()
+        .all(|m| m.eigenvalue.im == 0.0 && m.damped_hz == 0.0));
+    for cmd in ["info", "modes"] {
+        let run = havoc(&[cmd, path.to_str().unwrap()]);
+        assert_eq!(run.code, 0, "{cmd}: {}", run.stderr);
+        assert!(
+            run.stdout.contains("none: no DOF has mass"),
+            "{cmd}: {}",
+            run.stdout
+        );
+    }
+}

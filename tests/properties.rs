@@ -135,8 +135,13 @@ proptest! {
         let w = 2.0 * std::f64::consts::PI * f;
         let r = s.response(w).unwrap();
         let z = r.impedance(w);
-        // The power the handle puts in, ½ Re(Z)|V|², cannot be negative.
-        prop_assert!(z.re >= -1e-9 * z.norm(), "Re Z = {} at {f} Hz", z.re);
+        // The power the handle puts in, ½ Re(Z)|V|², cannot be negative. Z is
+        // a difference of terms as large as the input's own coupling
+        // (kbb + iω cbb)/ω, to whose rounding it is compared (a tree of
+        // massless nodes alone moves with the input: Z is exactly 0).
+        let num = eqs.evaluate(&model.defaults());
+        let coupling = Complex64::new(num.kbb, w * num.cbb).norm() / w;
+        prop_assert!(z.re >= -1e-9 * z.norm().max(1e-6 * coupling), "Re Z = {} at {f} Hz", z.re);
     }
 
     #[test]
@@ -170,8 +175,11 @@ proptest! {
         for (a, b) in base.iter().zip(&after) {
             prop_assert!((a - b).norm() <= bound * scale, "{a} -> {b}");
         }
-        // And not identically: the perturbation does reach the response.
-        prop_assert!(base.iter().zip(&after).any(|(a, b)| a != b));
+        // And not identically: the perturbation does reach the response,
+        // unless nothing resists the input (massless nodes only, no ground:
+        // everything moves with it, T = 1 exactly).
+        let resisted = t.masses.iter().any(|m| m.is_some()) || !t.grounds.is_empty();
+        prop_assert!(!resisted || base.iter().zip(&after).any(|(a, b)| a != b));
     }
 
     #[test]

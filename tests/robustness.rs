@@ -213,6 +213,24 @@ fn the_bundled_models_pass_the_whole_pipeline() {
 }
 
 #[test]
+fn the_test_fixtures_pass_the_whole_pipeline() {
+    // Among them, massless nodes only (undamped modal analysis of an empty
+    // mass matrix used to panic) and a rigid-body mode.
+    let dir = root().join("tests/fixtures");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "havoc") {
+            let text = std::fs::read_to_string(&path).unwrap();
+            let o = run_text(&text, Some(&dir));
+            assert!(o.models >= 1 && o.solved >= 4, "{}: {o:?}", path.display());
+            count += 1;
+        }
+    }
+    assert!(count >= 6, "{count} fixtures");
+}
+
+#[test]
 fn fuzz_crashes_stay_fixed() {
     // Found by the cargo-fuzz campaign: a body naming one DOF twice,
     // `body upper_arm(uy, uy, th)`, indexed past the list of bodies.

@@ -30,6 +30,13 @@ pub fn undamped_modes(sys: &Evaluated, massless: &[bool]) -> Result<UndampedMode
     let m = matrix(n, &sys.m);
     let massive: Vec<usize> = (0..n).filter(|&i| !massless[i]).collect();
     let nodes: Vec<usize> = (0..n).filter(|&i| massless[i]).collect();
+    if massive.is_empty() {
+        // Only massless nodes: nothing can oscillate.
+        return Ok(UndampedModes {
+            freqs_hz: Vec::new(),
+            shapes: DMatrix::zeros(n, 0),
+        });
+    }
     let pick = |a: &DMatrix<f64>, rows: &[usize], cols: &[usize]| {
         DMatrix::from_fn(rows.len(), cols.len(), |i, j| a[(rows[i], cols[j])])
     };

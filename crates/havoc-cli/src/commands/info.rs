@@ -87,6 +87,9 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     writeln!(out, "\nundamped natural frequencies:")?;
     match havoc::modal::undamped_modes(&num, &l.eqs.massless) {
         Ok(modes) => {
+            if modes.freqs_hz.is_empty() {
+                writeln!(out, "  none: no DOF has mass")?;
+            }
             for (i, f) in modes.freqs_hz.iter().enumerate() {
                 writeln!(out, "  {:>2}  {} Hz", i + 1, fmt(*f))?;
             }

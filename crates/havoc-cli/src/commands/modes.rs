@@ -43,6 +43,9 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         "#", "f_n (Hz)"
     )?;
     let names = &l.eqs.dofs;
+    if undamped.freqs_hz.is_empty() {
+        writeln!(out, "  none: no DOF has mass")?;
+    }
     for (k, f) in undamped.freqs_hz.iter().enumerate() {
         let col = undamped.shapes.column(k);
         let mut idx: Vec<usize> = (0..num.n).collect();
