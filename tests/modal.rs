@@ -154,3 +154,39 @@ fn a_model_of_massless_nodes_has_first_order_modes_only() {
         );
     }
 }
+
+#[test]
+fn a_preload_beyond_the_critical_load_is_reported_unstable() {
+    // The fixture buckles above F = kt / 2a = 25 N (see its header).
+    let path = havoc_tests::root().join("tests/fixtures/buckling_bar.havoc");
+    let model = load(&path);
+    let eqs = havoc_model::derive(&model);
+    let f = model.param_index("F").unwrap();
+    for (force, unstable) in [(24.0, false), (26.0, true), (500.0, true)] {
+        let mut v = model.defaults();
+        v[f] = force;
+        let num = eqs.evaluate(&v);
+        let u = undamped_modes(&num, &eqs.massless).unwrap();
+        assert_eq!(
+            u.omega_sq[0] < 0.0,
+            unstable,
+            "F = {force}: {:?}",
+            u.omega_sq
+        );
+        let grows = havoc::modal::instability(&num, &eqs.massless).unwrap();
+        assert_eq!(grows.is_some(), unstable, "F = {force}: {grows:?}");
+        if let Some(g) = grows {
+            // A divergence (real eigenvalue), not an oscillation.
+            assert!(g.growth_rate > 0.0 && g.freq_hz == 0.0, "{g:?}");
+        }
+        let set = format!("F={force}N");
+        let run = havoc(&["sweep", path.to_str().unwrap(), "--at", "10", "--set", &set]);
+        assert_eq!(run.code, 0, "{}", run.stderr);
+        assert_eq!(
+            run.stderr.contains("is unstable"),
+            unstable,
+            "{}",
+            run.stderr
+        );
+    }
+}

@@ -150,3 +150,26 @@ pub enum TextOrJson {
     /// One JSON object.
     Json,
 }
+
+/// Warns on `err` when the model is unstable at its values (a free motion
+/// grows): its frequency response is then no steady state. Silent where the
+/// eigenvalues cannot be computed (the caller reports its own errors).
+pub fn warn_if_unstable(l: &Loaded, err: &mut dyn Write) {
+    let num = l.eqs.evaluate(&l.values);
+    if let Ok(Some(u)) = havoc::modal::instability(&num, &l.eqs.massless) {
+        let motion = if u.freq_hz > 0.0 {
+            format!(
+                "an oscillation at {} Hz",
+                havoc_model::units::format_number(u.freq_hz)
+            )
+        } else {
+            "a divergence".to_string()
+        };
+        let _ = writeln!(
+            err,
+            "warning: model `{}` is unstable with these values: {motion} grows as exp({} t/s), so its frequency response is not a steady state (a preload larger than the stiffness can carry buckles the model)",
+            l.model.name,
+            havoc_model::units::format_number(u.growth_rate)
+        );
+    }
+}

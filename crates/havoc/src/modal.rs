@@ -12,8 +12,12 @@ use havoc_model::Evaluated;
 /// Undamped modes, sorted by frequency.
 #[derive(Clone, Debug)]
 pub struct UndampedModes {
-    /// Natural frequencies (Hz); 0 for a rigid-body mode.
+    /// Natural frequencies (Hz); 0 for a rigid-body mode, and for an
+    /// unstable one (see `omega_sq`).
     pub freqs_hz: Vec<f64>,
+    /// The eigenvalues ω² (rad²/s²), in the same order: negative for a mode
+    /// the preload makes unstable (buckling), 0 for a rigid-body mode.
+    pub omega_sq: Vec<f64>,
     /// Mass-normalised mode shapes over all DOFs (columns), massless nodes
     /// following statically.
     pub shapes: DMatrix<f64>,
@@ -34,6 +38,7 @@ pub fn undamped_modes(sys: &Evaluated, massless: &[bool]) -> Result<UndampedMode
         // Only massless nodes: nothing can oscillate.
         return Ok(UndampedModes {
             freqs_hz: Vec::new(),
+            omega_sq: Vec::new(),
             shapes: DMatrix::zeros(n, 0),
         });
     }
@@ -72,13 +77,15 @@ pub fn undamped_modes(sys: &Evaluated, massless: &[bool]) -> Result<UndampedMode
     let mut idx: Vec<usize> = (0..eig.eigenvalues.len()).collect();
     idx.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
     let mut freqs = Vec::with_capacity(idx.len());
+    let mut omega_sq = Vec::with_capacity(idx.len());
     let mut shapes = DMatrix::zeros(n, idx.len());
     let noise = rounding_floor(eig.eigenvalues.iter().map(|l| l.abs()));
     for (col, &i) in idx.iter().enumerate() {
         // A rigid-body mode's ω² comes out as rounding noise of either sign.
         let lambda = eig.eigenvalues[i];
-        let lambda = if lambda <= noise { 0.0 } else { lambda };
-        freqs.push(lambda.sqrt() / (2.0 * std::f64::consts::PI));
+        let lambda = if lambda.abs() <= noise { 0.0 } else { lambda };
+        omega_sq.push(lambda);
+        freqs.push(lambda.max(0.0).sqrt() / (2.0 * std::f64::consts::PI));
         // φ_m = L⁻ᵀ y, then the nodes follow statically.
         let y: DVector<f64> = eig.eigenvectors.column(i).into();
         let phi_m = linv.transpose() * y;
@@ -92,8 +99,38 @@ pub fn undamped_modes(sys: &Evaluated, massless: &[bool]) -> Result<UndampedMode
     }
     Ok(UndampedModes {
         freqs_hz: freqs,
+        omega_sq,
         shapes,
     })
+}
+
+/// A free motion that grows: the model is unstable at these values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Unstable {
+    /// The largest growth rate Re λ (1/s) of the first-order system.
+    pub growth_rate: f64,
+    /// The frequency of that motion, Im λ / 2π (Hz; 0 for a divergence).
+    pub freq_hz: f64,
+}
+
+/// The fastest-growing free motion, if any eigenvalue of the first-order
+/// system has a positive real part beyond rounding. Dampers and springs are
+/// passive, so only a preload (geometric stiffness beyond what the springs
+/// carry: buckling) makes a model unstable.
+pub fn instability(sys: &Evaluated, massless: &[bool]) -> Result<Option<Unstable>, String> {
+    let modes = damped_modes(sys, massless)?;
+    let scale = modes
+        .iter()
+        .map(|m| m.eigenvalue.norm())
+        .fold(0.0, f64::max);
+    Ok(modes
+        .iter()
+        .filter(|m| m.eigenvalue.re > 1e-9 * scale)
+        .max_by(|a, b| a.eigenvalue.re.total_cmp(&b.eigenvalue.re))
+        .map(|m| Unstable {
+            growth_rate: m.eigenvalue.re,
+            freq_hz: m.eigenvalue.im.abs() / (2.0 * std::f64::consts::PI),
+        }))
 }
 
 /// Eigenvalues this small against the largest are indistinguishable from 0

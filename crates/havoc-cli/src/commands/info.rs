@@ -91,7 +91,16 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                 writeln!(out, "  none: no DOF has mass")?;
             }
             for (i, f) in modes.freqs_hz.iter().enumerate() {
-                writeln!(out, "  {:>2}  {} Hz", i + 1, fmt(*f))?;
+                if modes.omega_sq[i] < 0.0 {
+                    writeln!(
+                        out,
+                        "  {:>2}  unstable: w^2 = {} rad^2/s^2 (the preload buckles this mode)",
+                        i + 1,
+                        fmt(modes.omega_sq[i])
+                    )?;
+                } else {
+                    writeln!(out, "  {:>2}  {} Hz", i + 1, fmt(*f))?;
+                }
             }
         }
         Err(e) => writeln!(out, "  not available: {e}")?,

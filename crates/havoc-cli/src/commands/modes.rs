@@ -55,7 +55,12 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
             .take(3)
             .map(|&i| format!("{} {:+.4}", names[i], col[i]))
             .collect();
-        writeln!(out, "  {:>3}  {:>14}  {}", k + 1, fmt(*f), top.join(", "))?;
+        let f = if undamped.omega_sq[k] < 0.0 {
+            format!("unstable (w^2 = {})", fmt(undamped.omega_sq[k]))
+        } else {
+            fmt(*f)
+        };
+        writeln!(out, "  {:>3}  {:>14}  {}", k + 1, f, top.join(", "))?;
     }
     writeln!(
         out,

@@ -164,6 +164,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         ));
     }
     let freqs = grid(args)?;
+    crate::common::warn_if_unstable(&l, err);
     let names: Vec<&str> = l.model.outputs.iter().map(|o| o.name.as_str()).collect();
     let cols = columns(args, &names)?;
     let mut solver = Solver::new(&l.eqs, &l.values);
