@@ -146,6 +146,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                 // and time-invariant, so the handle acceleration, fed in as the
                 // input's motion, comes out as the output's acceleration.
                 let (l, o) = load_output(model, name, &args.set, err)?;
+                crate::common::warn_if_unstable(&l, err);
                 let num = l.eqs.evaluate(&l.values);
                 let ss = havoc::timedomain::StateSpace::new(&num, &l.eqs.massless)
                     .map_err(|e| Failure(format!("error: {e}")))?;
@@ -200,6 +201,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
             ));
             if let (Some(model), Some(name)) = (&args.model, &args.at_output) {
                 let (l, o) = load_output(model, name, &args.set, err)?;
+                crate::common::warn_if_unstable(&l, err);
                 let mut solver = havoc::Solver::new(&l.eqs, &l.values);
                 let mut ratios = Vec::new();
                 for &f in &freqs {

@@ -74,6 +74,8 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     };
     let base = with_settings(base_model)?;
     let iso = with_settings(iso_model)?;
+    crate::common::warn_if_unstable(&base, err);
+    crate::common::warn_if_unstable(&iso, err);
     let find = |m: &havoc_model::Model| {
         m.outputs
             .iter()

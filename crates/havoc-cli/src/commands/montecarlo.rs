@@ -145,6 +145,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         return fail("--samples and --jobs must be at least 1");
     }
     let l = load(&args.model, err)?;
+    crate::common::warn_if_unstable(&l, err);
     let varied: Vec<Varied> = args
         .vary
         .iter()

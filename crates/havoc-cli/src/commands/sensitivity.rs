@@ -30,6 +30,7 @@ pub struct Args {
 /// Runs `havoc sensitivity`.
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
     let l = load(&args.model, err)?;
+    crate::common::warn_if_unstable(&l, err);
     let obj = tuning::parse_objective(&args.objective, &l.model)
         .map_err(|e| Failure(format!("error: {e}")))?;
     if obj.kind != Kind::Rms {

@@ -35,6 +35,7 @@ pub struct Args {
 /// Runs `havoc tune-dva`.
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
     let l = load(&args.model, err)?;
+    crate::common::warn_if_unstable(&l, err);
     let objective = tuning::parse_objective(&args.objective, &l.model)
         .map_err(|e| Failure(format!("error: {e}")))?;
     let abs = tuning::find_absorber(&l.model, &args.absorber)
