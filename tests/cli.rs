@@ -372,3 +372,44 @@ fn extends_finds_a_parent_file_beside_the_child_without_an_import() {
         c.stderr
     );
 }
+
+#[test]
+fn an_output_the_input_cannot_reach_is_warned_about() {
+    // `a` hangs from the ground only and `b` from the input: T = a / base is
+    // 0 at every frequency, which check and sweep say; U = b / base is fine.
+    let text = "model m {
+    input base: x;
+    mass a = 1 kg;
+    mass b = 1 kg;
+    spring s: a -- ground = 1000 N/m;
+    spring s2: base -- b = 1000 N/m;
+    output T = a / base;
+    output U = b / base;
+}
+";
+    let dir = std::env::temp_dir().join(format!("havoc-undriven-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("undriven.havoc");
+    std::fs::write(&file, text).unwrap();
+    let p = file.to_str().unwrap();
+    let warning =
+        "warning: output `T` is 0 at every frequency: no element path joins `a` to `base`";
+    for args in [vec!["check", p], vec!["sweep", p, "--at", "5"]] {
+        let run = havoc(&args);
+        assert_eq!(run.code, 0, "{}", run.stderr);
+        assert!(run.stderr.contains(warning), "{args:?}: {}", run.stderr);
+        assert!(!run.stderr.contains("output `U`"), "{}", run.stderr);
+    }
+    // The bundled models reach every output.
+    for m in [
+        "hand8",
+        "hand8_isolator",
+        "hand8_isolator_dva",
+        "sdof",
+        "chain2",
+        "sdof_absorber",
+    ] {
+        let run = havoc(&["check", &path(m)]);
+        assert!(!run.stderr.contains("warning"), "{m}: {}", run.stderr);
+    }
+}

@@ -173,3 +173,26 @@ pub fn warn_if_unstable(l: &Loaded, err: &mut dyn Write) {
         );
     }
 }
+
+/// Warns on `err` about outputs that are 0 at every frequency because no
+/// element path joins their DOFs to the input (a link to the wrong end, say).
+pub fn warn_undriven(model: &Model, eqs: &Equations, err: &mut dyn Write) {
+    for o in eqs.undriven_outputs() {
+        let (name, row) = &eqs.outputs[o];
+        let dofs: Vec<&str> = row
+            .iter()
+            .zip(&eqs.dofs)
+            .filter(|(c, _)| !c.is_zero())
+            .map(|(_, d)| d.as_str())
+            .collect();
+        let input = model
+            .input
+            .as_ref()
+            .map_or("the input", |i| i.name.as_str());
+        let _ = writeln!(
+            err,
+            "warning: output `{name}` is 0 at every frequency: no element path joins {} to `{input}`",
+            dofs.iter().map(|d| format!("`{d}`")).collect::<Vec<_>>().join(", ")
+        );
+    }
+}

@@ -380,6 +380,39 @@ impl Equations {
         }
     }
 
+    /// Which DOFs the input can move: those reached from a DOF with a base
+    /// coupling (kb or cb) through structural nonzeros of Z. The others stay
+    /// at rest at every frequency, whatever the parameter values.
+    pub fn driven(&self) -> Vec<bool> {
+        let n = self.n();
+        let pattern = self.pattern();
+        let mut driven: Vec<bool> = (0..n)
+            .map(|i| !(self.kb[i].is_zero() && self.cb[i].is_zero()))
+            .collect();
+        let mut stack: Vec<usize> = (0..n).filter(|&i| driven[i]).collect();
+        while let Some(i) = stack.pop() {
+            for j in 0..n {
+                if pattern[i][j] && !driven[j] {
+                    driven[j] = true;
+                    stack.push(j);
+                }
+            }
+        }
+        driven
+    }
+
+    /// The outputs that are 0 at every frequency: every DOF they combine is
+    /// out of the input's reach (see [`Equations::driven`]).
+    pub fn undriven_outputs(&self) -> Vec<usize> {
+        let driven = self.driven();
+        self.outputs
+            .iter()
+            .enumerate()
+            .filter(|(_, (_, row))| row.iter().zip(&driven).all(|(c, &d)| c.is_zero() || !d))
+            .map(|(o, _)| o)
+            .collect()
+    }
+
     /// The structural nonzeros of Z(ω) = K − ω²M + iωC (upper and lower).
     pub fn pattern(&self) -> Vec<Vec<bool>> {
         let n = self.n();

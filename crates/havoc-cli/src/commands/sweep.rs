@@ -165,6 +165,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     }
     let freqs = grid(args)?;
     crate::common::warn_if_unstable(&l, err);
+    crate::common::warn_undriven(&l.model, &l.eqs, err);
     let names: Vec<&str> = l.model.outputs.iter().map(|o| o.name.as_str()).collect();
     let cols = columns(args, &names)?;
     let mut solver = Solver::new(&l.eqs, &l.values);
