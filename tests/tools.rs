@@ -411,8 +411,8 @@ fn montecarlo_rejects_bad_distributions() {
 
 #[test]
 fn a_sampled_handle_signal_carried_to_the_wrist() {
-    // A 40 Hz sine of 3 m/s² sampled at 10 kHz for 4 s: after the start-up
-    // transient the wrist sees |HTW(40)| of it, then Wh weights it.
+    // A 40 Hz sine of 3 m/s² sampled at 10 kHz for 4 s: the wrist sees
+    // |HTW(40)| of it, then Wh weights it.
     let dir = std::env::temp_dir().join(format!("havoc-sig-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let sig = dir.join("signal.csv");
@@ -451,20 +451,23 @@ fn a_sampled_handle_signal_carried_to_the_wrist() {
     let rms = 3.0 / 2f64.sqrt();
     let handle = d["spectrum"]["a_hw_handle"].as_f64().unwrap();
     let wrist = d["spectrum"]["a_hw_output"].as_f64().unwrap();
-    // The handle's r.m.s. includes the Wh filter's start-up: a few per cent.
+    // The record (whole periods) is taken as one period of a stationary
+    // vibration, filter and arm in their periodic steady state: the handle's
+    // value is the analogue Wh(40 Hz) times the r.m.s. to the bilinear
+    // transform's residual (-0.005 %; from rest the filter's start-up added
+    // +0.08 %), and the wrist's is |HTW(40 Hz)| times the handle's (-5e-5;
+    // with the arm from rest, +0.50 %).
     assert!(
-        (handle - w * rms).abs() < 0.02 * w * rms,
+        (handle - w * rms).abs() < 3e-4 * w * rms,
         "{handle} vs {}",
         w * rms
     );
-    // The arm runs in its periodic steady state, so the wrist's weighted value
-    // is |HTW(40 Hz)| times the handle's (the same filter start-up in both).
     assert_eq!(
         d["spectrum"]["output_response"],
         "periodic steady state of the record"
     );
     assert!(
-        (wrist / handle - t).abs() < 3e-3 * t,
+        (wrist / handle - t).abs() < 5e-4 * t,
         "{} vs {t}",
         wrist / handle
     );

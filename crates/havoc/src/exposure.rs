@@ -115,23 +115,70 @@ impl Biquad {
         }
     }
 
-    fn run(&self, x: &[f64]) -> Vec<f64> {
-        let (mut s1, mut s2) = (0.0, 0.0);
-        x.iter()
+    /// The output from state (s1, s2), and the state after the last sample.
+    fn run_from(&self, x: &[f64], state: [f64; 2]) -> (Vec<f64>, [f64; 2]) {
+        let [mut s1, mut s2] = state;
+        let y = x
+            .iter()
             .map(|&v| {
                 let y = self.b[0] * v + s1;
                 s1 = self.b[1] * v - self.a[0] * y + s2;
                 s2 = self.b[2] * v - self.a[1] * y;
                 y
             })
-            .collect()
+            .collect();
+        (y, [s1, s2])
+    }
+
+    fn run(&self, x: &[f64]) -> Vec<f64> {
+        self.run_from(x, [0.0, 0.0]).0
+    }
+
+    /// The periodic steady state for `x` taken as one period: the start
+    /// state s0 that the period carries back to itself, s0 = Aᴺ s0 + s_N
+    /// (s_N the end state from rest; A the state matrix [[−a1, 1], [−a2, 0]]
+    /// of direct form II transposed). From rest if I − Aᴺ is singular.
+    fn run_periodic(&self, x: &[f64]) -> Vec<f64> {
+        let (_, end) = self.run_from(x, [0.0, 0.0]);
+        let mul = |p: [[f64; 2]; 2], q: [[f64; 2]; 2]| {
+            [
+                [
+                    p[0][0] * q[0][0] + p[0][1] * q[1][0],
+                    p[0][0] * q[0][1] + p[0][1] * q[1][1],
+                ],
+                [
+                    p[1][0] * q[0][0] + p[1][1] * q[1][0],
+                    p[1][0] * q[0][1] + p[1][1] * q[1][1],
+                ],
+            ]
+        };
+        let (mut power, mut an) = (
+            [[-self.a[0], 1.0], [-self.a[1], 0.0]],
+            [[1.0, 0.0], [0.0, 1.0]],
+        );
+        let mut count = x.len();
+        while count > 0 {
+            if count & 1 == 1 {
+                an = mul(an, power);
+            }
+            power = mul(power, power);
+            count >>= 1;
+        }
+        let m = [[1.0 - an[0][0], -an[0][1]], [-an[1][0], 1.0 - an[1][1]]];
+        let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+        let s0 = [
+            (m[1][1] * end[0] - m[0][1] * end[1]) / det,
+            (m[0][0] * end[1] - m[1][0] * end[0]) / det,
+        ];
+        if !(det.abs() > 1e-12 && s0.iter().all(|v| v.is_finite())) {
+            return self.run(x);
+        }
+        self.run_from(x, s0).0
     }
 }
 
-/// Filters a signal sampled at `fs` Hz by the digital Wh: the analogue
-/// sections (high-pass, low-pass, weighting) each by the bilinear transform
-/// prewarped at its own corner. Needs fs above twice the upper corner.
-pub fn wh_filter(signal: &[f64], fs: f64) -> Result<Vec<f64>, String> {
+/// The three sections of the digital Wh at sampling rate `fs`.
+fn wh_sections(fs: f64) -> Result<[Biquad; 3], String> {
     let tau = 2.0 * std::f64::consts::PI;
     if fs.is_nan() || fs <= 2.0 * wh::F2 {
         return Err(format!(
@@ -144,7 +191,25 @@ pub fn wh_filter(signal: &[f64], fs: f64) -> Result<Vec<f64>, String> {
     let lp = Biquad::bilinear(0.0, 0.0, w2 * w2, w2 / wh::Q1, w2 * w2, w2, fs);
     // (s + ω3) ω4² / (ω3 (s² + ω4/Q4 s + ω4²)), ω3 = ω4.
     let wt = Biquad::bilinear(0.0, w4 * w4 / w4, w4 * w4, w4 / wh::Q4, w4 * w4, w4, fs);
+    Ok([hp, lp, wt])
+}
+
+/// Filters a signal sampled at `fs` Hz by the digital Wh, from rest: the
+/// analogue sections (high-pass, low-pass, weighting) each by the bilinear
+/// transform prewarped at its own corner. Needs fs above twice the upper
+/// corner.
+pub fn wh_filter(signal: &[f64], fs: f64) -> Result<Vec<f64>, String> {
+    let [hp, lp, wt] = wh_sections(fs)?;
     Ok(wt.run(&lp.run(&hp.run(signal))))
+}
+
+/// [`wh_filter`] with the record taken as one period of a stationary
+/// vibration: each section's periodic steady state, so the filter's start-up
+/// (which adds to the r.m.s. of a short record) is not in the output. What a
+/// weighted r.m.s. of a measured record should be computed from.
+pub fn wh_filter_periodic(signal: &[f64], fs: f64) -> Result<Vec<f64>, String> {
+    let [hp, lp, wt] = wh_sections(fs)?;
+    Ok(wt.run_periodic(&lp.run_periodic(&hp.run_periodic(signal))))
 }
 
 /// Root mean square of a signal.
@@ -206,6 +271,34 @@ mod tests {
                 (ratio - want).abs() < 0.01 * want,
                 "{f} Hz: {ratio} vs {want}"
             );
+        }
+    }
+
+    #[test]
+    fn the_periodic_steady_state_is_the_filter_after_its_start_up() {
+        // A short record of whole periods (0.25 s: the 6.3 Hz high-pass has
+        // not settled from rest). The periodic steady state must be the
+        // output of a long run from rest over the same, repeated record, to
+        // rounding; the from-rest output of the short record is not.
+        let fs = 10_000.0;
+        for f in [8.0, 80.0] {
+            let n = 2_500;
+            let x: Vec<f64> = (0..n)
+                .map(|i| 1.0 + (2.0 * std::f64::consts::PI * f * i as f64 / fs).sin())
+                .collect();
+            let periodic = wh_filter_periodic(&x, fs).unwrap();
+            let repeated: Vec<f64> = x.iter().copied().cycle().take(40 * n).collect();
+            let settled = wh_filter(&repeated, fs).unwrap();
+            let tail = &settled[39 * n..];
+            let scale = rms(tail);
+            let worst = periodic
+                .iter()
+                .zip(tail)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-9 * scale, "{f} Hz: {worst:e} of {scale}");
+            let from_rest = wh_filter(&x, fs).unwrap();
+            assert!((rms(&from_rest) - scale).abs() > 1e-4 * scale, "{f} Hz");
         }
     }
 }

@@ -132,7 +132,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         let mut spec = serde_json::Map::new();
         if first == "t" && second == "accel_ms2" {
             let (fs, a) = crate::commands::weighting::read_signal(path)?;
-            let y = exposure::wh_filter(&a, fs)
+            let y = exposure::wh_filter_periodic(&a, fs)
                 .map_err(|e| Failure(format!("error: {}: {e}", path.display())))?;
             let a_hw = exposure::rms(&y);
             spec.insert("a_hw_handle".into(), json!(a_hw));
@@ -166,7 +166,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                         format!("simulated from rest: {why}")
                     }
                 };
-                let yw = exposure::wh_filter(&transmitted, fs)
+                let yw = exposure::wh_filter_periodic(&transmitted, fs)
                     .map_err(|e| Failure(format!("error: {e}")))?;
                 let out_hw = exposure::rms(&yw);
                 spec.insert("output".into(), json!(name));

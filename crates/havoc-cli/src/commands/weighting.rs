@@ -59,7 +59,7 @@ pub fn read_signal(path: &std::path::Path) -> Result<(f64, Vec<f64>), Failure> {
 pub fn run(args: &Args, out: &mut dyn Write, _err: &mut dyn Write) -> Result<(), Failure> {
     if let Some(path) = &args.signal {
         let (fs, a) = read_signal(path)?;
-        let y = havoc::exposure::wh_filter(&a, fs)
+        let y = havoc::exposure::wh_filter_periodic(&a, fs)
             .map_err(|e| Failure(format!("error: {}: {e}", path.display())))?;
         let rms = havoc::exposure::rms(&y);
         if let Some(o) = &args.output {
