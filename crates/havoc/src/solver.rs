@@ -215,6 +215,21 @@ impl Solver {
     }
 
     /// Z(ω) = K − ω²M + iωC as a dense matrix.
+    /// ‖Z(ω)‖₁ from the plan's slots (the structural nonzeros, each entry of
+    /// the lower triangle standing for its mirror too): O(nonzeros), where a
+    /// dense Z would cost n² per frequency.
+    fn sparse_one_norm(&self, omega: f64) -> f64 {
+        let mut columns = vec![0.0; self.n()];
+        for (s, &(r, c)) in self.plan.slots.iter().enumerate() {
+            let v = Complex64::new(self.k[s] - omega * omega * self.m[s], omega * self.c[s]).norm();
+            columns[c] += v;
+            if r != c {
+                columns[r] += v;
+            }
+        }
+        columns.into_iter().fold(0.0, f64::max)
+    }
+
     fn dense_z(&self, omega: f64) -> DMatrix<Complex64> {
         let n = self.n();
         let s = &self.system;
@@ -231,9 +246,9 @@ impl Solver {
     /// log10 of it is about the number of digits the solve may lose.
     pub fn condition_estimate(&mut self, omega: f64) -> f64 {
         let n = self.n();
-        let z = self.dense_z(omega);
-        let z_norm = one_norm(&z);
+        let z_norm = self.sparse_one_norm(omega);
         if !self.factor(omega) {
+            let z = self.dense_z(omega);
             return match z.try_inverse() {
                 Some(inv) => z_norm * one_norm(&inv),
                 None => f64::INFINITY,
