@@ -43,7 +43,7 @@ const MIN_FILL_BUDGET: usize = 20_000_000;
 impl Plan {
     /// Plans the factorisation of a symmetric pattern (`pattern[i][j]` true
     /// where Z may be nonzero): least fill first, then the shortest chain of
-    /// dependent pivots (see [`min_fill_low_height`]); minimum degree for
+    /// dependent pivots (see `min_fill_low_height`); minimum degree for
     /// large or dense patterns.
     pub fn new(pattern: &[Vec<bool>]) -> Plan {
         let n = pattern.len();
