@@ -110,3 +110,52 @@ fn reproduce_writes_tables_that_independent_computation_confirms() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn a_missing_or_broken_reference_model_is_one_located_error() {
+    let dir = std::env::temp_dir().join(format!("havoc-repro-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(model_path("hand8"), dir.join("hand8.havoc")).unwrap();
+    let out = dir.join("report");
+    let run = |d: &std::path::Path| {
+        havoc(&[
+            "reproduce",
+            "--models",
+            d.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let missing = run(&dir);
+    assert_eq!(missing.code, 2);
+    let want = format!(
+        "error: cannot read {}",
+        dir.join("hand8_isolator.havoc").display()
+    );
+    assert!(missing.stderr.starts_with(&want), "{}", missing.stderr);
+    // A broken variant: its diagnostic, located, once.
+    let iso = std::fs::read_to_string(model_path("hand8_isolator")).unwrap();
+    std::fs::write(dir.join("hand8_isolator.havoc"), iso).unwrap();
+    let dva = std::fs::read_to_string(model_path("hand8_isolator_dva")).unwrap();
+    std::fs::write(
+        dir.join("hand8_isolator_dva.havoc"),
+        dva.replace("mass xi = mi;", "mass xi = mi kgg;"),
+    )
+    .unwrap();
+    let broken = run(&dir);
+    assert_eq!(broken.code, 2);
+    let first = broken.stderr.lines().next().unwrap_or("");
+    assert!(
+        first.starts_with(&format!(
+            "{}:",
+            dir.join("hand8_isolator_dva.havoc").display()
+        )) && first.contains(": error: "),
+        "{}",
+        broken.stderr
+    );
+    assert!(
+        !broken.stderr.contains("error: error:"),
+        "{}",
+        broken.stderr
+    );
+}

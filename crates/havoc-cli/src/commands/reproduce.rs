@@ -56,9 +56,13 @@ pub fn run(args: &Args, out: &mut dyn Write, _err: &mut dyn Write) -> Result<(),
     );
     bar.set_length(181 + 5 + 2 + 9 + 1);
     let tick = || bar.inc(1);
+    // A model's diagnostics come rendered, `error:` and location included.
     let (results, tasks) = pool
         .install(|| havoc::study::run(&dir, &tick))
-        .map_err(|e| Failure(format!("error: {e}")))?;
+        .map_err(|e| {
+            let rendered = e.starts_with("error:") || e.contains(": error: ");
+            Failure(if rendered { e } else { format!("error: {e}") })
+        })?;
     bar.finish_and_clear();
     let md =
         havoc::report::write(&args.out, &results).map_err(|e| Failure(format!("error: {e}")))?;
