@@ -142,8 +142,8 @@ impl StateSpace {
     /// one period of a stationary signal (after the last sample the input
     /// returns linearly to the first one, one step later): the state z₀ at
     /// the start of the period that the period carries back to itself,
-    /// z₀ = Φᵀ z₀ + z_T with z_T the period's response from rest, so no
-    /// start-up transient. Calls `sink` at every sample like
+    /// z₀ = Φᴺ z₀ + z_N (Φᴺ the transition over the period's N steps, z_N
+    /// the period's response from rest), so no start-up transient. Calls `sink` at every sample like
     /// [`StateSpace::simulate_samples`]. Fails when a mode does not decay
     /// (a rigid-body or undamped mode), which has no periodic steady state.
     pub fn simulate_samples_periodic(
@@ -156,7 +156,7 @@ impl StateSpace {
         let Some(&first) = x0.first() else {
             return Ok(());
         };
-        // A mode whose decay over the period is below rounding makes I − Φᵀ
+        // A mode whose decay over the period is below rounding makes I − Φᴺ
         // singular in all but name.
         let period_s = x0.len() as f64 * dt;
         let decays = self.slowest_decay_rate() * period_s > 1e-9; // false for NaN too
