@@ -413,3 +413,46 @@ fn an_output_the_input_cannot_reach_is_warned_about() {
         assert!(!run.stderr.contains("warning"), "{m}: {}", run.stderr);
     }
 }
+
+#[test]
+fn a_preload_on_point_masses_alone_is_warned_to_change_no_stiffness() {
+    // The warning's claim, checked on the derivation: K with the preload
+    // equals K without it (`without push`), and check says so; the bundled
+    // push preload acts at body points and is not warned about.
+    let text = "model pre {
+    input base: x;
+    mass a = 1 kg;
+    body arm { mass = 2 kg; inertia = 0.02 kg*m^2; axis = 30 deg; point tip = 0.3 m; }
+    link s: base -- a { k = 1000 N/m, c = 3 N*s/m }
+    link t: a -- arm along x { k = 2000 N/m, c = 4 N*s/m }
+    spring u: arm -- ground along y = 500 N/m;
+    torsion r: arm -- ground { k = 40 N*m/rad, c = 0.2 N*m*s/rad }
+    preload push: a = 30 N along x, arm = -30 N along x;
+    output T = a / base;
+}
+model bare extends pre {
+    without push;
+}
+";
+    let dir = std::env::temp_dir().join(format!("havoc-preload-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("pre.havoc");
+    std::fs::write(&file, text).unwrap();
+    let p = file.to_str().unwrap();
+    let run = havoc(&["check", p, "--model", "pre"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(
+        run.stderr.contains("preload `push` changes no stiffness"),
+        "{}",
+        run.stderr
+    );
+    let k = |model: &str| {
+        let r = havoc(&["matrices", p, "--model", model, "--format", "json"]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let d: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+        d["K"].clone()
+    };
+    assert_eq!(k("pre"), k("bare"));
+    let bundled = havoc(&["check", &path("hand8")]);
+    assert!(!bundled.stderr.contains("preload"), "{}", bundled.stderr);
+}

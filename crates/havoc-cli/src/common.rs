@@ -205,3 +205,24 @@ pub fn warn_undriven(model: &Model, eqs: &Equations, err: &mut dyn Write) {
         );
     }
 }
+
+/// Warns on `err` about preloads that cannot change the linear dynamics: a
+/// dead load enters the stiffness only through the rotation of the body
+/// point it acts at, so forces on point masses, nodes or body centres alone
+/// add nothing (a static deflection is not part of a vibration model).
+pub fn warn_inert_preloads(model: &Model, err: &mut dyn Write) {
+    use havoc_model::model::Point;
+    for p in &model.preloads {
+        if !p
+            .forces
+            .iter()
+            .any(|f| matches!(f.point, Point::BodyPoint(..)))
+        {
+            let _ = writeln!(
+                err,
+                "warning: preload `{}` changes no stiffness: its forces act on point masses, nodes or body centres, and a dead load only stiffens through a body point's rotation",
+                p.name
+            );
+        }
+    }
+}

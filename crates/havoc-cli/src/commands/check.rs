@@ -21,6 +21,7 @@ pub struct Args {
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
     let model = load_checked(&args.file, args.model.as_deref(), err)?;
     crate::common::warn_undriven(&model, &havoc_model::derive(&model), err);
+    crate::common::warn_inert_preloads(&model, err);
     let lineage = if model.lineage.len() > 1 {
         format!(
             " (extends {})",
