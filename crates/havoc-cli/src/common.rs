@@ -57,16 +57,24 @@ pub struct Loaded {
 /// Loads, checks and derives a model; diagnostics go to `err` and become a failure.
 pub fn load(args: &ModelArgs, err: &mut dyn Write) -> Result<Loaded, Failure> {
     let model = load_checked(&args.file, args.model.as_deref(), err)?;
-    let values = havoc_model::apply_settings(&model, &args.set).map_err(|es| {
-        Failure(
-            es.iter()
-                .map(|e| format!("error: {e}"))
-                .collect::<Vec<_>>()
-                .join("\n"),
-        )
-    })?;
-    let eqs = havoc_model::derive(&model);
-    Ok(Loaded { model, eqs, values })
+    Loaded::with_settings(model, &args.set)
+}
+
+impl Loaded {
+    /// A checked model with `--set` settings applied (each wrong one a line
+    /// of the failure) and its equations derived.
+    pub fn with_settings(model: Model, set: &[String]) -> Result<Loaded, Failure> {
+        let values = havoc_model::apply_settings(&model, set).map_err(|es| {
+            Failure(
+                es.iter()
+                    .map(|e| format!("error: {e}"))
+                    .collect::<Vec<_>>()
+                    .join("\n"),
+            )
+        })?;
+        let eqs = havoc_model::derive(&model);
+        Ok(Loaded { model, eqs, values })
+    }
 }
 
 /// Loads and checks a model, writing its warnings and errors to `err`.

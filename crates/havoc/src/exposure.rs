@@ -139,41 +139,20 @@ impl Biquad {
     /// (s_N the end state from rest; A the state matrix [[−a1, 1], [−a2, 0]]
     /// of direct form II transposed). From rest if I − Aᴺ is singular.
     fn run_periodic(&self, x: &[f64]) -> Vec<f64> {
-        let (_, end) = self.run_from(x, [0.0, 0.0]);
-        let mul = |p: [[f64; 2]; 2], q: [[f64; 2]; 2]| {
-            [
-                [
-                    p[0][0] * q[0][0] + p[0][1] * q[1][0],
-                    p[0][0] * q[0][1] + p[0][1] * q[1][1],
-                ],
-                [
-                    p[1][0] * q[0][0] + p[1][1] * q[1][0],
-                    p[1][0] * q[0][1] + p[1][1] * q[1][1],
-                ],
-            ]
-        };
-        let (mut power, mut an) = (
-            [[-self.a[0], 1.0], [-self.a[1], 0.0]],
-            [[1.0, 0.0], [0.0, 1.0]],
-        );
-        let mut count = x.len();
-        while count > 0 {
-            if count & 1 == 1 {
-                an = mul(an, power);
-            }
-            power = mul(power, power);
-            count >>= 1;
-        }
-        let m = [[1.0 - an[0][0], -an[0][1]], [-an[1][0], 1.0 - an[1][1]]];
-        let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-        let s0 = [
-            (m[1][1] * end[0] - m[0][1] * end[1]) / det,
-            (m[0][0] * end[1] - m[1][0] * end[0]) / det,
-        ];
-        if !(det.abs() > 1e-12 && s0.iter().all(|v| v.is_finite())) {
+        use nalgebra::{Matrix2, Vector2};
+        let Ok(steps) = u32::try_from(x.len()) else {
             return self.run(x);
+        };
+        let (_, end) = self.run_from(x, [0.0, 0.0]);
+        let a = Matrix2::new(-self.a[0], 1.0, -self.a[1], 0.0);
+        let m = Matrix2::identity() - a.pow(steps);
+        let s0 = m.lu().solve(&Vector2::new(end[0], end[1]));
+        match s0 {
+            Some(s0) if m.determinant().abs() > 1e-12 && s0.iter().all(|v| v.is_finite()) => {
+                self.run_from(x, [s0[0], s0[1]]).0
+            }
+            _ => self.run(x),
         }
-        self.run_from(x, s0).0
     }
 }
 

@@ -170,17 +170,8 @@ impl StateSpace {
         for pair in period.windows(2) {
             z_end = step.advance(&z_end, pair[0], pair[1], dt);
         }
-        // Φ over the whole period by repeated squaring.
-        let mut power = step.phi.clone();
-        let mut phi_period = DMatrix::identity(size, size);
-        let mut count = x0.len();
-        while count > 0 {
-            if count & 1 == 1 {
-                phi_period = &phi_period * &power;
-            }
-            power = &power * &power;
-            count >>= 1;
-        }
+        let steps = u32::try_from(x0.len()).map_err(|_| "the record is too long".to_string())?;
+        let phi_period = step.phi.pow(steps);
         let z0 = (DMatrix::identity(size, size) - phi_period)
             .lu()
             .solve(&z_end)

@@ -43,7 +43,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     };
     for s in &args.set {
         if !has(&base_model, s) && !has(&iso_model, s) {
-            // The base model's message names the parameter and its neighbours.
+            // The isolated model's message names the parameter and its neighbours.
             let settings = std::slice::from_ref(s);
             if let Err(es) = havoc_model::apply_settings(&iso_model, settings) {
                 return fail(format!(
@@ -61,16 +61,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
             .filter(|s| has(&model, s))
             .cloned()
             .collect();
-        let values = havoc_model::apply_settings(&model, &set).map_err(|es| {
-            Failure(
-                es.iter()
-                    .map(|e| format!("error: {e}"))
-                    .collect::<Vec<_>>()
-                    .join("\n"),
-            )
-        })?;
-        let eqs = havoc_model::derive(&model);
-        Ok::<_, Failure>(Loaded { model, eqs, values })
+        Loaded::with_settings(model, &set)
     };
     let base = with_settings(base_model)?;
     let iso = with_settings(iso_model)?;
