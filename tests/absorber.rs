@@ -177,8 +177,7 @@ fn tune_dva_with_a_peak_objective_reaches_the_bound() {
 
 #[test]
 fn tune_dva_writes_a_tuned_model_that_loads() {
-    let dir = std::env::temp_dir().join(format!("havoc-tune-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = havoc_tests::scratch_dir("tune");
     let out = dir.join("tuned.havoc");
     let path = model_path("hand8_isolator_dva");
     let run = havoc(&[

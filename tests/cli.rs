@@ -275,8 +275,7 @@ fn simulate_writes_dof_columns_and_matches_the_sine_response() {
 
 #[test]
 fn simulate_reads_sampled_input_and_rejects_bad_csv() {
-    let dir = std::env::temp_dir().join(format!("havoc-sim-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = havoc_tests::scratch_dir("sim");
     let good = dir.join("good.csv");
     let mut text = String::from("t,x0\n");
     for i in 0..=200 {
@@ -328,8 +327,7 @@ fn simulate_reads_sampled_input_and_rejects_bad_csv() {
 
 #[test]
 fn extends_finds_a_parent_file_beside_the_child_without_an_import() {
-    let dir = std::env::temp_dir().join(format!("havoc-sibling-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = havoc_tests::scratch_dir("sibling");
     std::fs::copy(model_path("hand8"), dir.join("hand8.havoc")).unwrap();
     let child: String = std::fs::read_to_string(model_path("hand8_isolator"))
         .unwrap()
@@ -387,10 +385,7 @@ fn an_output_the_input_cannot_reach_is_warned_about() {
     output U = b / base;
 }
 ";
-    let dir = std::env::temp_dir().join(format!("havoc-undriven-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("undriven.havoc");
-    std::fs::write(&file, text).unwrap();
+    let file = havoc_tests::scratch_file("undriven", "undriven.havoc", text);
     let p = file.to_str().unwrap();
     let warning =
         "warning: output `T` is 0 at every frequency: no element path joins `a` to `base`";
@@ -401,14 +396,7 @@ fn an_output_the_input_cannot_reach_is_warned_about() {
         assert!(!run.stderr.contains("output `U`"), "{}", run.stderr);
     }
     // The bundled models reach every output.
-    for m in [
-        "hand8",
-        "hand8_isolator",
-        "hand8_isolator_dva",
-        "sdof",
-        "chain2",
-        "sdof_absorber",
-    ] {
+    for m in havoc_tests::BUNDLED {
         let run = havoc(&["check", &path(m)]);
         assert!(!run.stderr.contains("warning"), "{m}: {}", run.stderr);
     }
@@ -434,10 +422,7 @@ model bare extends pre {
     without push;
 }
 ";
-    let dir = std::env::temp_dir().join(format!("havoc-preload-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("pre.havoc");
-    std::fs::write(&file, text).unwrap();
+    let file = havoc_tests::scratch_file("preload", "pre.havoc", text);
     let p = file.to_str().unwrap();
     let run = havoc(&["check", p, "--model", "pre"]);
     assert_eq!(run.code, 0, "{}", run.stderr);

@@ -4,10 +4,7 @@
 use havoc_tests::{havoc, model_path};
 
 fn tmp(name: &str, body: impl AsRef<[u8]>) -> String {
-    let dir = std::env::temp_dir().join(format!("havoc-hard-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, body).unwrap();
+    let p = havoc_tests::scratch_file("hard", name, body);
     p.to_str().unwrap().to_string()
 }
 

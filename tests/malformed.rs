@@ -60,10 +60,7 @@ fn all_errors_of_a_file_are_reported_together() {
     output T = m3 / base;
 }
 "#;
-    let dir = std::env::temp_dir().join(format!("havoc-several-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("several.havoc");
-    std::fs::write(&path, text).unwrap();
+    let path = havoc_tests::scratch_file("several", "several.havoc", text);
     let p = path.to_str().unwrap();
     let run = havoc(&["check", p]);
     assert_eq!(run.code, 2);
@@ -91,10 +88,7 @@ fn all_errors_of_a_file_are_reported_together() {
 #[test]
 fn syntax_errors_in_several_statements_are_all_reported() {
     let text = "model s {\n    mass m1 = 1 kg\n    mass m2 = 2 kg;\n    link a: ground -- m1 { k = 1 N/m, }\n    link b: ground -- m2 { q = 1 N/m }\n    bogus;\n}\n";
-    let dir = std::env::temp_dir().join(format!("havoc-syntax-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("syntax.havoc");
-    std::fs::write(&path, text).unwrap();
+    let path = havoc_tests::scratch_file("syntax", "syntax.havoc", text);
     let p = path.to_str().unwrap();
     let run = havoc(&["check", p]);
     assert_eq!(run.code, 2);
@@ -125,10 +119,7 @@ fn a_broken_declaration_is_reported_once_not_at_every_use() {
     output Tz = zz / h;
 }
 ";
-    let dir = std::env::temp_dir().join(format!("havoc-cascade-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("cascade.havoc");
-    std::fs::write(&path, text).unwrap();
+    let path = havoc_tests::scratch_file("cascade", "cascade.havoc", text);
     let p = path.to_str().unwrap();
     let run = havoc(&["check", p]);
     assert_eq!(run.code, 2);

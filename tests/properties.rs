@@ -230,8 +230,7 @@ fn condition_estimate_brackets_the_exact_condition_number() {
 
 #[test]
 fn sweep_warns_when_digits_may_be_lost() {
-    let dir = std::env::temp_dir().join(format!("havoc-ill-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = havoc_tests::scratch_dir("ill");
     let path = dir.join("ill.havoc");
     std::fs::write(
         &path,

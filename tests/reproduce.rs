@@ -25,7 +25,7 @@ fn rms(model: &havoc_model::Model, beta: f64, output: &str, f1: f64, f2: f64, n:
 
 #[test]
 fn reproduce_writes_tables_that_independent_computation_confirms() {
-    let out = std::env::temp_dir().join(format!("havoc-reproduce-{}", std::process::id()));
+    let out = havoc_tests::scratch_dir("reproduce");
     let models = havoc_tests::root().join("models");
     let run = havoc(&[
         "reproduce",
@@ -113,8 +113,7 @@ fn reproduce_writes_tables_that_independent_computation_confirms() {
 
 #[test]
 fn a_missing_or_broken_reference_model_is_one_located_error() {
-    let dir = std::env::temp_dir().join(format!("havoc-repro-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = havoc_tests::scratch_dir("repro");
     std::fs::copy(model_path("hand8"), dir.join("hand8.havoc")).unwrap();
     let out = dir.join("report");
     let run = |d: &std::path::Path| {

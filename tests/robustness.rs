@@ -91,17 +91,10 @@ const VOCABULARY: &[&str] = &[
 ];
 
 fn bundled() -> Vec<String> {
-    [
-        "hand8",
-        "hand8_isolator",
-        "hand8_isolator_dva",
-        "sdof",
-        "chain2",
-        "sdof_absorber",
-    ]
-    .iter()
-    .map(|m| std::fs::read_to_string(root().join(format!("models/{m}.havoc"))).unwrap())
-    .collect()
+    havoc_tests::BUNDLED
+        .iter()
+        .map(|m| std::fs::read_to_string(havoc_tests::model_path(m)).unwrap())
+        .collect()
 }
 
 /// One edit of a text.

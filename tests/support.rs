@@ -7,9 +7,33 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
+/// The bundled models (models/*.havoc), by name.
+pub const BUNDLED: [&str; 6] = [
+    "hand8",
+    "hand8_isolator",
+    "hand8_isolator_dva",
+    "sdof",
+    "chain2",
+    "sdof_absorber",
+];
+
 /// A bundled model file.
 pub fn model_path(name: &str) -> PathBuf {
     root().join("models").join(format!("{name}.havoc"))
+}
+
+/// A scratch directory for one test, unique to its tag and this process, created.
+pub fn scratch_dir(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("havoc-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Writes `contents` to `name` in [`scratch_dir`] of `tag`; returns its path.
+pub fn scratch_file(tag: &str, name: &str, contents: impl AsRef<[u8]>) -> PathBuf {
+    let path = scratch_dir(tag).join(name);
+    std::fs::write(&path, contents).unwrap();
+    path
 }
 
 /// Loads and checks a model file, panicking with its rendered diagnostics.

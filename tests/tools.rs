@@ -259,8 +259,7 @@ fn isolator_assessment_matches_an_independent_computation() {
 
 #[test]
 fn a_spectrum_carried_to_the_wrist() {
-    let dir = std::env::temp_dir().join(format!("havoc-exp-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = havoc_tests::scratch_dir("exp");
     let spec = dir.join("spectrum.csv");
     std::fs::write(&spec, "freq_hz,accel_ms2\n31.5,2\n63,4\n125,3\n").unwrap();
     let model = model_path("hand8");
@@ -413,8 +412,7 @@ fn montecarlo_rejects_bad_distributions() {
 fn a_sampled_handle_signal_carried_to_the_wrist() {
     // A 40 Hz sine of 3 m/s² sampled at 10 kHz for 4 s: the wrist sees
     // |HTW(40)| of it, then Wh weights it.
-    let dir = std::env::temp_dir().join(format!("havoc-sig-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = havoc_tests::scratch_dir("sig");
     let sig = dir.join("signal.csv");
     let fs = 10_000.0;
     let mut text = String::from("t,accel_ms2\n");
