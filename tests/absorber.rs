@@ -64,6 +64,25 @@ impl Case {
 /// The primary: m = 1 kg, k = 4e4 N/m (the model's defaults).
 const WP: f64 = 200.0;
 
+/// `havoc tune-dva` of a bundled model's `absorber` link, its JSON.
+fn tune_json(model: &str, objective: &str, extra: &[&str]) -> serde_json::Value {
+    let path = model_path(model);
+    let mut args = vec![
+        "tune-dva",
+        path.to_str().unwrap(),
+        "--absorber",
+        "absorber",
+        "--objective",
+        objective,
+        "--format",
+        "json",
+    ];
+    args.extend_from_slice(extra);
+    let run = havoc(&args);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    serde_json::from_str(&run.stdout).unwrap()
+}
+
 fn den_hartog_k(mu: f64) -> f64 {
     let wa = WP / (1.0 + mu);
     mu * wa * wa
@@ -142,21 +161,7 @@ fn tune_dva_with_a_peak_objective_reaches_the_bound() {
     for mu in [0.05f64, 0.1, 0.2] {
         let bound = (1.0 + 2.0 / mu).sqrt();
         let set = format!("ma={mu}kg");
-        let path = model_path("sdof_absorber");
-        let run = havoc(&[
-            "tune-dva",
-            path.to_str().unwrap(),
-            "--absorber",
-            "absorber",
-            "--objective",
-            "peak:T:10:60",
-            "--set",
-            &set,
-            "--format",
-            "json",
-        ]);
-        assert_eq!(run.code, 0, "{}", run.stderr);
-        let doc: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+        let doc = tune_json("sdof_absorber", "peak:T:10:60", &["--set", &set]);
         let (k, c) = (
             doc["tuned"]["ka"].as_f64().unwrap(),
             doc["tuned"]["ca"].as_f64().unwrap(),
@@ -238,18 +243,7 @@ fn tune_dva_never_ends_worse_than_its_starts_or_off_in_a_limit() {
     // design, measured here independently, must beat both starts, with a
     // stiffness of a real spring.
     let path = model_path("hand8_isolator_dva");
-    let run = havoc(&[
-        "tune-dva",
-        path.to_str().unwrap(),
-        "--absorber",
-        "absorber",
-        "--objective",
-        "rms:HTF:10:100",
-        "--format",
-        "json",
-    ]);
-    assert_eq!(run.code, 0, "{}", run.stderr);
-    let doc: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let doc = tune_json("hand8_isolator_dva", "rms:HTF:10:100", &[]);
     let model = load(&path);
     let eqs = havoc_model::derive(&model);
     let o = model.outputs.iter().position(|x| x.name == "HTF").unwrap();
