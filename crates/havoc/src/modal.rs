@@ -206,7 +206,12 @@ pub fn damped_modes(sys: &Evaluated, massless: &[bool]) -> Result<Vec<DampedMode
         modes.push(DampedMode {
             natural_hz: norm / (2.0 * std::f64::consts::PI),
             damped_hz: lambda.im.max(0.0) / (2.0 * std::f64::consts::PI),
-            damping_ratio: if norm > 0.0 { -lambda.re / norm } else { 0.0 },
+            // `+ 0.0` turns the −0 of an undamped mode into 0.
+            damping_ratio: if norm > 0.0 {
+                -lambda.re / norm + 0.0
+            } else {
+                0.0
+            },
             eigenvalue: lambda,
             shape,
         });

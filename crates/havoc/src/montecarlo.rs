@@ -9,7 +9,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal, Uniform};
 use rayon::prelude::*;
 
+use havoc_model::plan::Plan;
 use havoc_model::Equations;
+use num_complex::Complex64;
 
 use crate::solver::Solver;
 use crate::sweep::{band_rms, Grid};
@@ -77,6 +79,68 @@ pub fn percentile(sorted: &[f64], p: f64) -> f64 {
     }
 }
 
+/// The 5th, 50th and 95th percentiles of `values` (reordered), as
+/// [`percentile`] gives them on the sorted values: by selection, O(n).
+fn percentiles(values: &mut [f64]) -> [f64; 3] {
+    PERCENTILES.map(|p| {
+        let pos = p / 100.0 * (values.len() - 1) as f64;
+        let (i, frac) = (pos.floor() as usize, pos - pos.floor());
+        let (_, &mut at, above) = values.select_nth_unstable_by(i, f64::total_cmp);
+        match above.iter().copied().min_by(f64::total_cmp) {
+            Some(next) if frac != 0.0 => at + frac * (next - at),
+            _ => at,
+        }
+    })
+}
+
+/// Per-thread buffers of a campaign.
+struct Scratch {
+    outputs: Vec<Complex64>,
+    /// |T| per output over the band-RMS frequencies.
+    band: Vec<Vec<f64>>,
+    redrawn: usize,
+}
+
+impl Scratch {
+    fn new(n_out: usize, band_points: usize) -> Scratch {
+        Scratch {
+            outputs: vec![Complex64::new(0.0, 0.0); n_out],
+            band: vec![vec![0.0; band_points]; n_out],
+            redrawn: 0,
+        }
+    }
+}
+
+/// Sample i's parameter values: drawn from its own stream until `valid`
+/// accepts them, counting the rejected sets in `redrawn`.
+fn draw_valid(
+    varied: &[Varied],
+    base: &[f64],
+    seed: u64,
+    i: usize,
+    valid: &(dyn Fn(&[f64]) -> bool + Sync),
+    redrawn: &mut usize,
+) -> Result<Vec<f64>, String> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(i as u64);
+    let mut values = base.to_vec();
+    for attempt in 0.. {
+        for v in varied {
+            values[v.param] = draw(v, &mut rng)?;
+        }
+        if valid(&values) {
+            break;
+        }
+        if attempt + 1 == 1000 {
+            return Err(format!(
+                "sample {i}: 1000 draws in a row gave parameter sets that are not a valid model"
+            ));
+        }
+        *redrawn += 1;
+    }
+    Ok(values)
+}
+
 fn draw(v: &Varied, rng: &mut ChaCha8Rng) -> Result<f64, String> {
     for _ in 0..1000 {
         // A zero spread returns the value itself, so it equals the deterministic run exactly.
@@ -120,8 +184,6 @@ pub struct Campaign {
     pub rms_band: Option<(f64, f64, f64)>,
 }
 
-// The percentile tables are indexed [percentile][freq][output] in parallel.
-#[allow(clippy::needless_range_loop)]
 /// Runs the Monte Carlo around the parameter values `base`; a sampled set
 /// that `valid` rejects (e.g. a derived stiffness below zero) is drawn
 /// again; `tick` is called after each sample.
@@ -139,88 +201,114 @@ pub fn run(
         Some((a, b, step)) => Some(Grid::with_step(a, b, step)?.freqs()),
         None => None,
     };
-    let per_sample: Vec<(Vec<Vec<f64>>, Vec<f64>, usize)> = (0..samples)
-        .into_par_iter()
-        .map(|i| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream(i as u64);
-            let mut values = base.to_vec();
-            let mut redrawn = 0;
-            loop {
-                for v in varied {
-                    values[v.param] = draw(v, &mut rng)?;
-                }
-                if valid(&values) {
-                    break;
-                }
-                redrawn += 1;
-                if redrawn == 1000 {
-                    return Err(format!(
-                        "sample {i}: 1000 draws in a row gave parameter sets that are not a valid model"
-                    ));
-                }
-            }
-            let mut s = Solver::new(eqs, &values);
-            let mut mags = Vec::with_capacity(freqs.len());
-            for &f in freqs {
-                let r = s
-                    .response(2.0 * std::f64::consts::PI * f)
-                    .map_err(|e| format!("sample {i}: {e}"))?;
-                mags.push(r.outputs.iter().map(|z| z.norm()).collect::<Vec<f64>>());
-            }
-            let rms = match &rms_freqs {
-                Some(rf) => {
-                    let mut table = Vec::with_capacity(rf.len());
-                    for &f in rf {
-                        let r = s
-                            .response(2.0 * std::f64::consts::PI * f)
-                            .map_err(|e| format!("sample {i}: {e}"))?;
-                        table.push(r.outputs.iter().map(|z| z.norm()).collect::<Vec<f64>>());
+    // One row per sample, |T| output-minor over the frequencies, then the
+    // band RMS of each output: one allocation for the whole campaign, filled
+    // in parallel, instead of a vector per sample and frequency.
+    let rms_columns = if rms_freqs.is_some() { n_out } else { 0 };
+    let row = (freqs.len() * n_out + rms_columns).max(1);
+    let mut table = vec![0.0; samples * row];
+    // The pattern, and so the plan, is the same for every sample.
+    let plan = std::sync::Arc::new(Plan::new(&eqs.pattern()));
+    let redrawn: usize = table
+        .par_chunks_mut(row)
+        .enumerate()
+        .map_init(
+            || Scratch::new(n_out, rms_freqs.as_ref().map_or(0, Vec::len)),
+            |scratch, (i, out)| {
+                let values = draw_valid(varied, base, seed, i, valid, &mut scratch.redrawn)?;
+                let mut s = Solver::with_plan(eqs.evaluate(&values), plan.clone(), n_out);
+                let solve = |s: &mut Solver, f: f64, outputs: &mut [Complex64]| {
+                    s.outputs_at(2.0 * std::f64::consts::PI * f, outputs)
+                        .map_err(|e| format!("sample {i}: {e}"))
+                };
+                for (&f, cells) in freqs.iter().zip(out.chunks_exact_mut(n_out.max(1))) {
+                    solve(&mut s, f, &mut scratch.outputs)?;
+                    for (cell, z) in cells.iter_mut().zip(&scratch.outputs) {
+                        *cell = z.norm();
                     }
-                    (0..n_out)
-                        .map(|o| band_rms(rf, &table.iter().map(|row| row[o]).collect::<Vec<_>>()))
-                        .collect()
                 }
-                None => Vec::new(),
-            };
-            tick();
-            Ok((mags, rms, redrawn))
+                if let Some(rf) = &rms_freqs {
+                    for (fi, &f) in rf.iter().enumerate() {
+                        solve(&mut s, f, &mut scratch.outputs)?;
+                        for (o, z) in scratch.outputs.iter().enumerate() {
+                            scratch.band[o][fi] = z.norm();
+                        }
+                    }
+                    let rms = &mut out[freqs.len() * n_out..];
+                    for (cell, mags) in rms.iter_mut().zip(&scratch.band) {
+                        *cell = band_rms(rf, mags);
+                    }
+                }
+                tick();
+                Ok(std::mem::take(&mut scratch.redrawn))
+            },
+        )
+        .sum::<Result<usize, String>>()?;
+    // Each column's percentiles, in parallel over runs of columns (one
+    // gathering buffer per run: rayon would otherwise make one per column).
+    let run_len = row.div_ceil(4 * rayon::current_num_threads()).max(1);
+    let columns: Vec<[f64; 3]> = (0..row)
+        .into_par_iter()
+        .with_min_len(run_len)
+        .map_init(
+            || Vec::with_capacity(samples),
+            |column, c| {
+                column.clear();
+                column.extend(table.iter().skip(c).step_by(row).copied());
+                percentiles(column)
+            },
+        )
+        .collect();
+    let magnitude: [Vec<Vec<f64>>; 3] = std::array::from_fn(|k| {
+        (0..freqs.len())
+            .map(|fi| (0..n_out).map(|o| columns[fi * n_out + o][k]).collect())
+            .collect()
+    });
+    let rms = rms_freqs.map(|_| -> [Vec<f64>; 3] {
+        std::array::from_fn(|k| {
+            (0..n_out)
+                .map(|o| columns[freqs.len() * n_out + o][k])
+                .collect()
         })
-        .collect::<Result<_, String>>()?;
-    let pick = |values: &mut Vec<f64>| -> [f64; 3] {
-        values.sort_by(f64::total_cmp);
-        PERCENTILES.map(|p| percentile(values, p))
-    };
-    let mut magnitude: [Vec<Vec<f64>>; 3] = [
-        vec![vec![0.0; n_out]; freqs.len()],
-        vec![vec![0.0; n_out]; freqs.len()],
-        vec![vec![0.0; n_out]; freqs.len()],
-    ];
-    for fi in 0..freqs.len() {
-        for o in 0..n_out {
-            let mut v: Vec<f64> = per_sample.iter().map(|s| s.0[fi][o]).collect();
-            let p = pick(&mut v);
-            for k in 0..3 {
-                magnitude[k][fi][o] = p[k];
-            }
-        }
-    }
-    let rms = rms_freqs.map(|_| {
-        let mut out: [Vec<f64>; 3] = [vec![0.0; n_out], vec![0.0; n_out], vec![0.0; n_out]];
-        for o in 0..n_out {
-            let mut v: Vec<f64> = per_sample.iter().map(|s| s.1[o]).collect();
-            let p = pick(&mut v);
-            for k in 0..3 {
-                out[k][o] = p[k];
-            }
-        }
-        out
     });
     Ok(Bands {
         freqs: freqs.to_vec(),
         magnitude,
         rms,
         samples,
-        redrawn: per_sample.iter().map(|s| s.2).sum(),
+        redrawn,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::Rng;
+
+    /// Selection gives what interpolating the sorted values gives, for sizes
+    /// where the interpolation weights are 0, fractional and at the ends, and
+    /// with repeated values.
+    #[test]
+    fn selected_percentiles_equal_sorted_ones() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for n in [1, 2, 3, 20, 21, 101, 1000] {
+            for repeats in [false, true] {
+                let values: Vec<f64> = (0..n)
+                    .map(|_| {
+                        let x: f64 = rng.gen_range(-5.0..5.0);
+                        if repeats {
+                            x.round()
+                        } else {
+                            x
+                        }
+                    })
+                    .collect();
+                let mut sorted = values.clone();
+                sorted.sort_by(f64::total_cmp);
+                let expected = PERCENTILES.map(|p| percentile(&sorted, p));
+                let mut scratch = values.clone();
+                assert_eq!(percentiles(&mut scratch), expected, "n = {n}");
+            }
+        }
+    }
 }

@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
 use havoc_model::expr::Expr;
-use havoc_model::Equations;
+use havoc_model::{Equations, Evaluated};
 
 /// The symbolic derivatives of the equations with respect to some parameters.
 pub struct SymbolicDerivatives {
@@ -79,58 +79,102 @@ impl OutputSensitivity {
     }
 }
 
-/// Evaluates the derivatives at a parameter set and solves them at ω (rad/s).
+/// The equations and their derivatives evaluated at one parameter set: what
+/// does not depend on ω, computed once for any number of frequencies.
+pub struct EvaluatedDerivatives {
+    num: Evaluated,
+    n_outputs: usize,
+    per_param: Vec<NumericDerived>,
+}
+
+/// One parameter's derivatives, with dZ/dp as its nonzero entries only.
+struct NumericDerived {
+    /// (i, j, dk, dm, dc) for each entry of dZ/dp that is not zero.
+    dz: Vec<(usize, usize, f64, f64, f64)>,
+    kb: Vec<f64>,
+    cb: Vec<f64>,
+    outputs: Vec<f64>,
+}
+
+impl SymbolicDerivatives {
+    /// The equations and these derivatives at `values`.
+    pub fn evaluate(&self, eqs: &Equations, values: &[f64]) -> EvaluatedDerivatives {
+        let n = eqs.n();
+        let ev = |e: &[Expr]| -> Vec<f64> { e.iter().map(|x| x.eval(values)).collect() };
+        let per_param = self
+            .per_param
+            .iter()
+            .map(|d| {
+                let (dm, dc, dk) = (ev(&d.m), ev(&d.c), ev(&d.k));
+                let dz = (0..n * n)
+                    .filter(|&e| dk[e] != 0.0 || dm[e] != 0.0 || dc[e] != 0.0)
+                    .map(|e| (e / n, e % n, dk[e], dm[e], dc[e]))
+                    .collect();
+                NumericDerived {
+                    dz,
+                    kb: ev(&d.kb),
+                    cb: ev(&d.cb),
+                    outputs: ev(&d.outputs),
+                }
+            })
+            .collect();
+        EvaluatedDerivatives {
+            num: eqs.evaluate(values),
+            n_outputs: eqs.outputs.len(),
+            per_param,
+        }
+    }
+}
+
+impl EvaluatedDerivatives {
+    /// The outputs and their derivatives at ω (rad/s); None if Z(ω) is singular.
+    pub fn at(&self, omega: f64) -> Option<OutputSensitivity> {
+        let num = &self.num;
+        let n = num.n;
+        let z = DMatrix::from_fn(n, n, |i, j| {
+            Complex64::new(
+                num.k[i * n + j] - omega * omega * num.m[i * n + j],
+                omega * num.c[i * n + j],
+            )
+        });
+        let lu = z.lu();
+        let b = DVector::from_fn(n, |i, _| Complex64::new(num.kb[i], omega * num.cb[i]));
+        let x = lu.solve(&b)?;
+        let n_out = self.n_outputs;
+        let outputs: Vec<Complex64> = (0..n_out)
+            .map(|o| (0..n).map(|i| x[i] * num.outputs[o * n + i]).sum())
+            .collect();
+        let mut d_outputs = Vec::with_capacity(self.per_param.len());
+        for d in &self.per_param {
+            let mut rhs = DVector::from_fn(n, |i, _| Complex64::new(d.kb[i], omega * d.cb[i]));
+            for &(i, j, dk, dm, dc) in &d.dz {
+                rhs[i] -= Complex64::new(dk - omega * omega * dm, omega * dc) * x[j];
+            }
+            let dx = lu.solve(&rhs)?;
+            d_outputs.push(
+                (0..n_out)
+                    .map(|o| {
+                        (0..n)
+                            .map(|i| dx[i] * num.outputs[o * n + i] + x[i] * d.outputs[o * n + i])
+                            .sum()
+                    })
+                    .collect(),
+            );
+        }
+        Some(OutputSensitivity { outputs, d_outputs })
+    }
+}
+
+/// Evaluates the derivatives at a parameter set and solves them at ω (rad/s)
+/// (for many frequencies, [`SymbolicDerivatives::evaluate`] once, then
+/// [`EvaluatedDerivatives::at`]).
 pub fn at(
     eqs: &Equations,
     sd: &SymbolicDerivatives,
     values: &[f64],
     omega: f64,
 ) -> Option<OutputSensitivity> {
-    let n = eqs.n();
-    let num = eqs.evaluate(values);
-    let z = DMatrix::from_fn(n, n, |i, j| {
-        Complex64::new(
-            num.k[i * n + j] - omega * omega * num.m[i * n + j],
-            omega * num.c[i * n + j],
-        )
-    });
-    let lu = z.lu();
-    let b = DVector::from_fn(n, |i, _| Complex64::new(num.kb[i], omega * num.cb[i]));
-    let x = lu.solve(&b)?;
-    let n_out = eqs.outputs.len();
-    let outputs: Vec<Complex64> = (0..n_out)
-        .map(|o| (0..n).map(|i| x[i] * num.outputs[o * n + i]).sum())
-        .collect();
-    let mut d_outputs = Vec::with_capacity(sd.per_param.len());
-    for d in &sd.per_param {
-        let ev = |e: &[Expr]| -> Vec<f64> { e.iter().map(|x| x.eval(values)).collect() };
-        let (dm, dc, dk) = (ev(&d.m), ev(&d.c), ev(&d.k));
-        let (dkb, dcb, dout) = (ev(&d.kb), ev(&d.cb), ev(&d.outputs));
-        let rhs = DVector::from_fn(n, |i, _| {
-            let mut r = Complex64::new(dkb[i], omega * dcb[i]);
-            for j in 0..n {
-                let dz = Complex64::new(
-                    dk[i * n + j] - omega * omega * dm[i * n + j],
-                    omega * dc[i * n + j],
-                );
-                if dz.re != 0.0 || dz.im != 0.0 {
-                    r -= dz * x[j];
-                }
-            }
-            r
-        });
-        let dx = lu.solve(&rhs)?;
-        d_outputs.push(
-            (0..n_out)
-                .map(|o| {
-                    (0..n)
-                        .map(|i| dx[i] * num.outputs[o * n + i] + x[i] * dout[o * n + i])
-                        .sum()
-                })
-                .collect(),
-        );
-    }
-    Some(OutputSensitivity { outputs, d_outputs })
+    sd.evaluate(eqs, values).at(omega)
 }
 
 /// Band RMS of output `o` over a uniform grid and its gradient with respect
@@ -146,8 +190,9 @@ pub fn rms_gradient(
     let mut integral = 0.0;
     let mut d_integral = vec![0.0; np];
     let mut prev: Option<(f64, f64, Vec<f64>)> = None;
+    let evaluated = sd.evaluate(eqs, values);
     for &f in freqs {
-        let s = at(eqs, sd, values, 2.0 * std::f64::consts::PI * f)?;
+        let s = evaluated.at(2.0 * std::f64::consts::PI * f)?;
         let mag = s.outputs[output].norm();
         let dmag = s.d_magnitude(output);
         if let Some((f0, m0, d0)) = &prev {

@@ -73,6 +73,7 @@ pub struct Solver {
     k: Vec<f64>,
     work: Vec<Complex64>,
     rhs: Vec<Complex64>,
+    dofs: Vec<Complex64>,
     scale_sq: Vec<f64>,
     n_outputs: usize,
     /// Pivots that failed the safety check since construction (dense fallbacks).
@@ -104,6 +105,7 @@ impl Solver {
             k,
             work: vec![Complex64::new(0.0, 0.0); slots],
             rhs: vec![Complex64::new(0.0, 0.0); n],
+            dofs: vec![Complex64::new(0.0, 0.0); n],
             scale_sq: vec![0.0; n],
             plan,
             n_outputs,
@@ -331,13 +333,30 @@ impl Solver {
 
     /// Output ratios from DOF responses.
     pub fn outputs_of(&self, dofs: &[Complex64]) -> Vec<Complex64> {
+        let mut outputs = vec![Complex64::new(0.0, 0.0); self.n_outputs];
+        self.outputs_into(dofs, &mut outputs);
+        outputs
+    }
+
+    /// Output ratios from DOF responses, into `outputs` (one per output).
+    pub fn outputs_into(&self, dofs: &[Complex64], outputs: &mut [Complex64]) {
         let n = self.n();
-        (0..self.n_outputs)
-            .map(|o| {
-                let row = &self.system.outputs[o * n..(o + 1) * n];
-                row.iter().zip(dofs).map(|(c, x)| x * *c).sum()
-            })
-            .collect()
+        for (o, out) in outputs.iter_mut().enumerate().take(self.n_outputs) {
+            let row = &self.system.outputs[o * n..(o + 1) * n];
+            *out = row.iter().zip(dofs).map(|(c, x)| x * *c).sum();
+        }
+    }
+
+    /// The outputs at ω (rad/s) into `outputs`, without allocating: for loops
+    /// over many frequencies or parameter sets.
+    pub fn outputs_at(&mut self, omega: f64, outputs: &mut [Complex64]) -> Result<(), SolveError> {
+        let mut dofs = std::mem::take(&mut self.dofs);
+        let solved = self.solve_dofs(omega, &mut dofs);
+        if solved.is_ok() {
+            self.outputs_into(&dofs, outputs);
+        }
+        self.dofs = dofs;
+        solved
     }
 
     /// The input's force per unit input displacement:
@@ -375,12 +394,6 @@ impl havoc_core::FrequencyResponse for Solver {
     }
 
     fn solve_outputs(&mut self, omega: f64, outputs: &mut [Complex64]) -> bool {
-        match self.response(omega) {
-            Ok(r) => {
-                outputs.copy_from_slice(&r.outputs);
-                true
-            }
-            Err(_) => false,
-        }
+        self.outputs_at(omega, outputs).is_ok()
     }
 }

@@ -379,8 +379,9 @@ fn smooth(
         Kind::Peak => {
             let mut mags = Vec::with_capacity(freqs.len());
             let mut dmags = Vec::with_capacity(freqs.len());
+            let evaluated = sd.evaluate(eqs, values);
             for &f in &freqs {
-                let s = sensitivity::at(eqs, sd, values, 2.0 * std::f64::consts::PI * f)?;
+                let s = evaluated.at(2.0 * std::f64::consts::PI * f)?;
                 mags.push(s.outputs[objective.output].norm());
                 dmags.push(s.d_magnitude(objective.output));
             }

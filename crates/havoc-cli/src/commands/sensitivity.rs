@@ -52,8 +52,10 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                 .collect::<Vec<_>>()
                 .join(",")
         )?;
+        let evaluated = sd.evaluate(&l.eqs, &l.values);
         for f in freqs {
-            let s = sensitivity::at(&l.eqs, &sd, &l.values, 2.0 * std::f64::consts::PI * f)
+            let s = evaluated
+                .at(2.0 * std::f64::consts::PI * f)
                 .ok_or_else(|| Failure(format!("error: singular at {f} Hz")))?;
             let d = s.d_magnitude(obj.output);
             writeln!(
