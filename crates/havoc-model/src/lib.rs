@@ -41,6 +41,7 @@ pub mod plan;
 pub mod settings;
 pub mod span;
 mod suggest;
+pub mod tape;
 pub mod units;
 
 pub use derive::{derive, Equations, Evaluated};

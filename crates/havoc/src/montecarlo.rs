@@ -10,6 +10,7 @@ use rand_distr::{Distribution, Normal, Uniform};
 use rayon::prelude::*;
 
 use havoc_model::plan::Plan;
+use havoc_model::tape::EquationsTape;
 use havoc_model::Equations;
 use num_complex::Complex64;
 
@@ -207,8 +208,10 @@ pub fn run(
     let rms_columns = if rms_freqs.is_some() { n_out } else { 0 };
     let row = (freqs.len() * n_out + rms_columns).max(1);
     let mut table = vec![0.0; samples * row];
-    // The pattern, and so the plan, is the same for every sample.
+    // The pattern, and so the plan, is the same for every sample; the
+    // entries are evaluated through one tape of their shared subexpressions.
     let plan = std::sync::Arc::new(Plan::new(&eqs.pattern()));
+    let tape = EquationsTape::new(eqs);
     let redrawn: usize = table
         .par_chunks_mut(row)
         .enumerate()
@@ -216,7 +219,7 @@ pub fn run(
             || Scratch::new(n_out, rms_freqs.as_ref().map_or(0, Vec::len)),
             |scratch, (i, out)| {
                 let values = draw_valid(varied, base, seed, i, valid, &mut scratch.redrawn)?;
-                let mut s = Solver::with_plan(eqs.evaluate(&values), plan.clone(), n_out);
+                let mut s = Solver::with_plan(tape.evaluate(&values), plan.clone(), n_out);
                 let solve = |s: &mut Solver, f: f64, outputs: &mut [Complex64]| {
                     s.outputs_at(2.0 * std::f64::consts::PI * f, outputs)
                         .map_err(|e| format!("sample {i}: {e}"))
