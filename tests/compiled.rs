@@ -400,3 +400,31 @@ fn the_flop_count_is_the_kernels_arithmetic() {
     // − (kb + iω cb)·x 1 + 8.
     assert_eq!(compiled::sdof::FLOPS_PER_POINT, 31);
 }
+
+/// `havoc::model!` is the same compiler reached through the std crate, its
+/// generated code rooted at havoc's re-export of havoc-core: same values bit
+/// for bit as `havoc_macros::model!`, scalar and batched.
+#[test]
+fn the_macro_through_havoc_generates_the_same_solver() {
+    mod via_havoc {
+        havoc::model!("../models/hand8_isolator_dva.havoc");
+    }
+    use compiled::hand8_isolator_dva as direct;
+    use via_havoc::hand8_isolator_dva as through;
+    let (mut a, mut b) = (direct::Params::default(), through::Params::default());
+    a.beta = 120f64.to_radians();
+    b.beta = 120f64.to_radians();
+    let omegas = log_grid(0.5, 2000.0, 37);
+    for &w in &omegas {
+        assert_eq!(direct::outputs(&a, w).HTF, through::outputs(&b, w).HTF);
+    }
+    let mut out_a = vec![direct::Outputs::default(); omegas.len()];
+    let mut out_b = vec![through::Outputs::default(); omegas.len()];
+    direct::Prepared::new(&a).outputs_batched(&omegas, &mut out_a);
+    through::Prepared::new(&b).outputs_batched(&omegas, &mut out_b);
+    for (x, y) in out_a.iter().zip(&out_b) {
+        assert_eq!(x.to_array(), y.to_array());
+        assert_eq!(x.input_force, y.input_force);
+    }
+    assert_eq!(direct::FLOPS_PER_POINT, through::FLOPS_PER_POINT);
+}

@@ -178,6 +178,67 @@ pub fn expand(input: TokenStream) -> TokenStream {
     }
 }
 
+/// [`expand`] for a macro re-exported by another crate: `input` starts with
+/// a bracketed path to `havoc_core` (e.g. `[$crate::__private::havoc_core]`),
+/// which replaces every `::havoc_core` of the generated code, so the using
+/// crate needs no dependency of its own on havoc-core.
+pub fn expand_with_core(input: TokenStream) -> TokenStream {
+    use proc_macro2::{Delimiter, TokenTree};
+    let mut tokens = input.into_iter();
+    match tokens.next() {
+        Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Bracket => {
+            let rest: TokenStream = tokens.collect();
+            rebase_core(expand(rest), &g.stream())
+        }
+        _ => syn::Error::new(
+            proc_macro2::Span::call_site(),
+            "expected `[PATH_TO_HAVOC_CORE]` before the model",
+        )
+        .to_compile_error(),
+    }
+}
+
+const KEYWORDS: [&str; 32] = [
+    "as", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern", "fn", "for",
+    "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return",
+    "static", "struct", "trait", "type", "unsafe", "use", "where", "while", "yield",
+];
+
+/// `tokens` with each path rooted at `::havoc_core` rooted at `core` instead.
+pub fn rebase_core(tokens: TokenStream, core: &TokenStream) -> TokenStream {
+    use proc_macro2::{Group, TokenTree};
+    let tokens: Vec<TokenTree> = tokens.into_iter().collect();
+    let mut out = Vec::with_capacity(tokens.len());
+    let mut i = 0;
+    while i < tokens.len() {
+        let is_colon = |t: &TokenTree| matches!(t, TokenTree::Punct(p) if p.as_char() == ':');
+        // `a::havoc_core` continues a path; after a keyword (`use`, `impl`,
+        // `if`, `as`, …) or punctuation, `::havoc_core` starts one.
+        let follows_path = i > 0
+            && matches!(&tokens[i - 1], TokenTree::Ident(id) if !KEYWORDS.contains(&id.to_string().as_str()));
+        if !follows_path
+            && i + 2 < tokens.len()
+            && is_colon(&tokens[i])
+            && is_colon(&tokens[i + 1])
+            && matches!(&tokens[i + 2], TokenTree::Ident(id) if id == "havoc_core")
+        {
+            out.extend(core.clone());
+            i += 3;
+            continue;
+        }
+        out.push(match &tokens[i] {
+            TokenTree::Group(g) => {
+                let mut inner = Group::new(g.delimiter(), rebase_core(g.stream(), core));
+                inner.set_span(g.span());
+                TokenTree::Group(inner)
+            }
+            t => t.clone(),
+        });
+        i += 1;
+    }
+    out.into_iter().collect()
+}
+
 fn render_unlocated(errors: &[Diagnostic]) -> String {
     errors
         .iter()
@@ -200,4 +261,45 @@ pub fn format_file(tokens: &TokenStream, header: &str) -> Result<String, String>
     out.push('\n');
     out.push_str(&body);
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every root `::havoc_core` path, also after keywords (`use`, `impl`,
+    /// `if`, `as`) and inside groups, moves to the given root; a path that
+    /// merely continues through a segment named `havoc_core` does not.
+    #[test]
+    fn core_paths_are_rebased() {
+        let code = quote! {
+            use ::havoc_core::Complex64;
+            impl ::havoc_core::FrequencyResponse for X {}
+            fn f() { if ::havoc_core::lanes::all_lanes(s, ok) { let _ = <S as ::havoc_core::lanes::Simd>::F64_LANES; } }
+            const _: () = other::havoc_core::x;
+        };
+        let core = quote!(krate::__private::havoc_core);
+        let out = rebase_core(code, &core).to_string();
+        assert_eq!(out.matches(":: havoc_core").count(), 5, "{out}");
+        assert_eq!(out.matches("__private :: havoc_core").count(), 4, "{out}");
+        assert!(out.contains("other :: havoc_core :: x"), "{out}");
+        assert!(!out.contains("use :: havoc_core"), "{out}");
+    }
+
+    /// The bundled models' generated code keeps no path to `::havoc_core`
+    /// once rebased.
+    #[test]
+    fn generated_code_refers_to_the_given_root_only() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let (tokens, _) =
+            expand_file(&root.join("models/hand8_isolator_dva.havoc"), &root).unwrap();
+        let before = tokens.to_string();
+        assert!(before.matches(":: havoc_core").count() > 100);
+        let after = rebase_core(tokens, &quote!(krate::core_reexport)).to_string();
+        assert!(!after.contains("havoc_core"), "a path was left");
+        assert_eq!(
+            after.matches("krate :: core_reexport").count(),
+            before.matches(":: havoc_core").count()
+        );
+    }
 }

@@ -13,4 +13,4 @@ mod emit;
 mod expand;
 
 pub use emit::{generate, Generated};
-pub use expand::{expand, expand_file, format_file};
+pub use expand::{expand, expand_file, expand_with_core, format_file, rebase_core};

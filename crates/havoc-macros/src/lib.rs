@@ -8,7 +8,8 @@
 //!     model sdof { input base: x; mass m1 = 1 kg; link s: base -- m1 { k = 1e4 N/m, c = 10 N*s/m } output T = m1 / base; }
 //! }
 //! ```
-//! The generated code needs `havoc-core` as a dependency of the using crate.
+//! The generated code needs `havoc-core` as a dependency of the using crate;
+//! `havoc::model!` (the same macro through the std toolkit) does not.
 
 use proc_macro::TokenStream;
 
@@ -17,4 +18,13 @@ use proc_macro::TokenStream;
 #[proc_macro]
 pub fn model(input: TokenStream) -> TokenStream {
     havoc_codegen::expand(input.into()).into()
+}
+
+/// [`model!`] with a bracketed path to `havoc_core` first, for crates that
+/// re-export the macro (`havoc::model!`), so their users need no direct
+/// dependency on havoc-core.
+#[doc(hidden)]
+#[proc_macro]
+pub fn model_with_core(input: TokenStream) -> TokenStream {
+    havoc_codegen::expand_with_core(input.into()).into()
 }
