@@ -56,8 +56,9 @@ impl Func {
     /// Applies the function to a number.
     pub fn apply(self, x: f64) -> f64 {
         match self {
-            Func::Sin => x.sin(),
-            Func::Cos => x.cos(),
+            // As the generated code computes them: exact at 90, 180, ... deg.
+            Func::Sin => havoc_core::math::sin(x),
+            Func::Cos => havoc_core::math::cos(x),
             Func::Tan => x.tan(),
             Func::Sqrt => x.sqrt(),
             Func::Exp => x.exp(),
