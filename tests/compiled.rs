@@ -428,3 +428,110 @@ fn the_macro_through_havoc_generates_the_same_solver() {
     }
     assert_eq!(direct::FLOPS_PER_POINT, through::FLOPS_PER_POINT);
 }
+
+/// The interpreter's batched solve gives the scalar solve's outputs (to
+/// rounding: it multiplies by reciprocals where the scalar path divides) on
+/// every bundled model and fixture, at random parameter sets, over full and
+/// partial batches from 0 Hz to 20 kHz.
+#[test]
+fn the_batched_interpreter_agrees_with_the_scalar_one() {
+    let mut files: Vec<_> = havoc_tests::BUNDLED.iter().map(|m| model_path(m)).collect();
+    for fixture in [
+        "tree_11",
+        "tree_23",
+        "tree_37",
+        "bodies",
+        "free_pair",
+        "buckling_bar",
+    ] {
+        files.push(havoc_tests::root().join(format!("tests/fixtures/{fixture}.havoc")));
+    }
+    let mut rng = Rng(11);
+    let mut worst: f64 = 0.0;
+    for path in &files {
+        let model = load(path);
+        let eqs = havoc_model::derive(&model);
+        for set in 0..5 {
+            let values = if set == 0 {
+                model.defaults()
+            } else {
+                random_values(&model, &mut rng)
+            };
+            let mut solver = Solver::new(&eqs, &values);
+            let n_out = solver.n_outputs();
+            let mut omegas: Vec<f64> = log_grid(0.01, 20_000.0, 203)
+                .iter()
+                .map(|f| 2.0 * std::f64::consts::PI * f)
+                .collect();
+            omegas.insert(0, 0.0);
+            let mut batched = vec![Complex64::new(0.0, 0.0); omegas.len() * n_out];
+            let mut scalar = vec![Complex64::new(0.0, 0.0); n_out];
+            match solver.outputs_batched(&omegas, &mut batched) {
+                Ok(()) => {
+                    for (i, &w) in omegas.iter().enumerate() {
+                        solver.outputs_at(w, &mut scalar).unwrap();
+                        let row = &batched[i * n_out..(i + 1) * n_out];
+                        let scale = scalar.iter().map(|z| z.norm()).fold(1e-300, f64::max);
+                        for (x, y) in row.iter().zip(&scalar) {
+                            let rel = (x - y).norm() / scale;
+                            worst = worst.max(rel);
+                            assert!(rel < 1e-12, "{path:?} set {set} ω={w}: {x} vs {y}");
+                        }
+                    }
+                }
+                // A model singular somewhere (a free body at 0 Hz): the scalar
+                // solve fails there too.
+                Err(e) => {
+                    let fails = omegas
+                        .iter()
+                        .any(|&w| solver.outputs_at(w, &mut scalar).is_err());
+                    assert!(
+                        fails,
+                        "{path:?} set {set}: batched failed ({e}), scalar did not"
+                    );
+                }
+            }
+        }
+    }
+    eprintln!("batched interpreter: worst relative difference {worst:e}");
+}
+
+/// A pivot that is exactly zero in one lane sends that lane to the pivoting
+/// scalar path: the zero-pivot chain of the compiled test, interpreted.
+#[test]
+fn the_batched_interpreter_pivots_where_a_lane_needs_it() {
+    let model = havoc_tests::load_text(
+        "model zero_pivot {
+            input base: x;
+            mass x1 = 2 kg;
+            mass x2 = 0.5 kg;
+            link lower: base -- x1 { k = 1 N/m }
+            link upper: x1 -- x2 { k = 1 N/m }
+            output T1 = x1 / base;
+            output T2 = x2 / base;
+        }",
+    );
+    let eqs = havoc_model::derive(&model);
+    let mut solver = Solver::new(&eqs, &model.defaults());
+    let omegas = [0.5, 1.0, 1.5, 0.25, 2.0, 3.0, 1.0, 0.75, 1.25, 1.0, 4.0];
+    let mut out = vec![Complex64::new(0.0, 0.0); 2 * omegas.len()];
+    let fallbacks = solver.fallbacks;
+    solver.outputs_batched(&omegas, &mut out).unwrap();
+    assert_eq!(
+        solver.fallbacks - fallbacks,
+        3,
+        "the three lanes at ω = 1 rad/s"
+    );
+    for (i, &w) in omegas.iter().enumerate() {
+        let (z11, z22) = (2.0 - 2.0 * w * w, 1.0 - 0.5 * w * w);
+        let det = z11 * z22 - 1.0;
+        assert!(
+            (out[2 * i] - Complex64::new(z22 / det, 0.0)).norm() < 1e-14,
+            "ω={w}"
+        );
+        assert!(
+            (out[2 * i + 1] - Complex64::new(1.0 / det, 0.0)).norm() < 1e-14,
+            "ω={w}"
+        );
+    }
+}

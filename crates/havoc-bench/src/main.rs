@@ -53,6 +53,9 @@ fn solvers(quick: bool) -> Vec<(&'static str, f64)> {
     let mut batched_out = vec![compiled::Outputs::default(); points];
     let mut solver = interpreter();
     let mut dofs = vec![num_complex::Complex64::new(0.0, 0.0); solver.n()];
+    let mut batched_solver = interpreter();
+    let mut interpreted_out =
+        vec![num_complex::Complex64::new(0.0, 0.0); points * batched_solver.n_outputs()];
     let dense = DenseLu::new(&p);
     // The dense LU is slow; a tenth of the grid measures it as well.
     let dense_points = points / 10;
@@ -84,6 +87,15 @@ fn solvers(quick: bool) -> Vec<(&'static str, f64)> {
                     }
                 }
                 acc
+            }),
+        },
+        Method {
+            name: "interpreted_batched",
+            points,
+            run: Box::new(|| {
+                batched_solver
+                    .outputs_batched(&omegas, &mut interpreted_out)
+                    .map_or(f64::NAN, |()| interpreted_out[points / 2].norm())
             }),
         },
         Method {

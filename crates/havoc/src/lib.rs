@@ -6,6 +6,7 @@
 //! RMS values on top of it.
 #![forbid(unsafe_code)]
 
+mod batched;
 pub mod exposure;
 pub mod isolator;
 pub mod modal;

@@ -94,19 +94,33 @@ fn percentiles(values: &mut [f64]) -> [f64; 3] {
     })
 }
 
+/// Sample `i`'s outputs at `omegas`, output-minor, in the front of `buffer`.
+fn solve_grid<'b>(
+    s: &mut Solver,
+    omegas: &[f64],
+    buffer: &'b mut [Complex64],
+    i: usize,
+) -> Result<&'b [Complex64], String> {
+    let values = &mut buffer[..omegas.len() * s.n_outputs()];
+    s.outputs_batched(omegas, values)
+        .map_err(|e| format!("sample {i}: {e}"))?;
+    Ok(values)
+}
+
 /// Per-thread buffers of a campaign.
 struct Scratch {
-    outputs: Vec<Complex64>,
-    /// |T| per output over the band-RMS frequencies.
-    band: Vec<Vec<f64>>,
+    /// One sample's outputs over a grid, output-minor.
+    batched: Vec<Complex64>,
+    /// One output's |T| over the band-RMS frequencies.
+    band: Vec<f64>,
     redrawn: usize,
 }
 
 impl Scratch {
-    fn new(n_out: usize, band_points: usize) -> Scratch {
+    fn new(values: usize, band_points: usize) -> Scratch {
         Scratch {
-            outputs: vec![Complex64::new(0.0, 0.0); n_out],
-            band: vec![vec![0.0; band_points]; n_out],
+            batched: vec![Complex64::new(0.0, 0.0); values],
+            band: vec![0.0; band_points],
             redrawn: 0,
         }
     }
@@ -212,34 +226,32 @@ pub fn run(
     // entries are evaluated through one tape of their shared subexpressions.
     let plan = std::sync::Arc::new(Plan::new(&eqs.pattern()));
     let tape = EquationsTape::new(eqs);
+    let to_omegas =
+        |f: &[f64]| -> Vec<f64> { f.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect() };
+    let omegas = to_omegas(freqs);
+    let rms_omegas = rms_freqs.as_deref().map(to_omegas);
+    let most_points = freqs.len().max(rms_omegas.as_ref().map_or(0, Vec::len));
     let redrawn: usize = table
         .par_chunks_mut(row)
         .enumerate()
         .map_init(
-            || Scratch::new(n_out, rms_freqs.as_ref().map_or(0, Vec::len)),
+            || Scratch::new(n_out * most_points, rms_freqs.as_ref().map_or(0, Vec::len)),
             |scratch, (i, out)| {
                 let values = draw_valid(varied, base, seed, i, valid, &mut scratch.redrawn)?;
                 let mut s = Solver::with_plan(tape.evaluate(&values), plan.clone(), n_out);
-                let solve = |s: &mut Solver, f: f64, outputs: &mut [Complex64]| {
-                    s.outputs_at(2.0 * std::f64::consts::PI * f, outputs)
-                        .map_err(|e| format!("sample {i}: {e}"))
-                };
-                for (&f, cells) in freqs.iter().zip(out.chunks_exact_mut(n_out.max(1))) {
-                    solve(&mut s, f, &mut scratch.outputs)?;
-                    for (cell, z) in cells.iter_mut().zip(&scratch.outputs) {
-                        *cell = z.norm();
-                    }
+                let table = solve_grid(&mut s, &omegas, &mut scratch.batched, i)?;
+                for (cell, z) in out.iter_mut().zip(table) {
+                    *cell = z.norm();
                 }
-                if let Some(rf) = &rms_freqs {
-                    for (fi, &f) in rf.iter().enumerate() {
-                        solve(&mut s, f, &mut scratch.outputs)?;
-                        for (o, z) in scratch.outputs.iter().enumerate() {
-                            scratch.band[o][fi] = z.norm();
-                        }
-                    }
+                if let (Some(rf), Some(rw)) = (&rms_freqs, &rms_omegas) {
+                    let table = solve_grid(&mut s, rw, &mut scratch.batched, i)?;
                     let rms = &mut out[freqs.len() * n_out..];
-                    for (cell, mags) in rms.iter_mut().zip(&scratch.band) {
-                        *cell = band_rms(rf, mags);
+                    for (o, cell) in rms.iter_mut().enumerate() {
+                        let band = &mut scratch.band;
+                        for (b, row) in band.iter_mut().zip(table.chunks_exact(n_out)) {
+                            *b = row[o].norm();
+                        }
+                        *cell = band_rms(rf, band);
                     }
                 }
                 tick();

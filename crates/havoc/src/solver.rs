@@ -118,6 +118,11 @@ impl Solver {
         &self.plan
     }
 
+    /// K, M and C on the plan's slots (the order of [`Plan::slots`]).
+    pub fn slot_values(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.k, &self.m, &self.c)
+    }
+
     /// Number of DOFs.
     pub fn n(&self) -> usize {
         self.system.n

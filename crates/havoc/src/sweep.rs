@@ -84,16 +84,21 @@ impl Grid {
     }
 }
 
-/// Output ratios at each frequency: `table[f][o]`.
+/// Output ratios at each frequency: `table[f][o]` (the batched solve,
+/// [`Solver::outputs_batched`]).
 pub fn output_table(solver: &mut Solver, freqs: &[f64]) -> Result<Vec<Vec<Complex64>>, SolveError> {
-    freqs
+    let n_out = solver.n_outputs();
+    let omegas: Vec<f64> = freqs
         .iter()
-        .map(|&f| {
-            solver
-                .response(2.0 * std::f64::consts::PI * f)
-                .map(|r| r.outputs)
-        })
-        .collect()
+        .map(|f| 2.0 * std::f64::consts::PI * f)
+        .collect();
+    let mut flat = vec![Complex64::new(0.0, 0.0); freqs.len() * n_out];
+    solver.outputs_batched(&omegas, &mut flat)?;
+    Ok(flat
+        .chunks(n_out.max(1))
+        .take(freqs.len())
+        .map(<[Complex64]>::to_vec)
+        .collect())
 }
 
 /// Band RMS of a transmissibility on a uniform grid, by the trapezoid rule:

@@ -169,14 +169,25 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     let names: Vec<&str> = l.model.outputs.iter().map(|o| o.name.as_str()).collect();
     let cols = columns(args, &names)?;
     let mut solver = Solver::new(&l.eqs, &l.values);
+    // The outputs by the batched solve (as every other grid of havoc's), the
+    // input force for impedance and apparent mass by the scalar one.
+    let outputs = match havoc::sweep::output_table(&mut solver, &freqs) {
+        Ok(table) => table,
+        // Name the first failing frequency as the user wrote it.
+        Err(e) => {
+            for &f in &freqs {
+                solver
+                    .response(2.0 * std::f64::consts::PI * f)
+                    .map_err(|e| Failure(format!("error: at {f} Hz: {e}")))?;
+            }
+            return fail(e.to_string());
+        }
+    };
     // rows[f][col] = complex value
     let mut rows: Vec<Vec<Complex64>> = Vec::with_capacity(freqs.len());
     let (mut ill, mut worst) = (0usize, (0.0f64, 0.0f64));
-    for &f in &freqs {
+    for (&f, outputs) in freqs.iter().zip(&outputs) {
         let omega = 2.0 * std::f64::consts::PI * f;
-        let r = solver
-            .response(omega)
-            .map_err(|e| Failure(format!("error: at {f} Hz: {e}")))?;
         let kappa = solver.condition_estimate(omega);
         if kappa > CONDITION_WARNING {
             ill += 1;
@@ -184,17 +195,22 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         if kappa > worst.0 {
             worst = (kappa, f);
         }
+        let mut response = || {
+            solver
+                .response(omega)
+                .map_err(|e| Failure(format!("error: at {f} Hz: {e}")))
+        };
         let mut row = Vec::with_capacity(cols.len());
         for (name, c) in &cols {
             let v = match c {
-                Column::Output(i) => r.outputs[*i],
+                Column::Output(i) => outputs[*i],
                 Column::Impedance | Column::ApparentMass if f == 0.0 => {
                     return fail(format!(
                         "{name} is not defined at 0 Hz (the input does not move at zero frequency)"
                     ))
                 }
-                Column::Impedance => r.impedance(omega),
-                Column::ApparentMass => r.apparent_mass(omega),
+                Column::Impedance => response()?.impedance(omega),
+                Column::ApparentMass => response()?.apparent_mass(omega),
             };
             row.push(v);
         }

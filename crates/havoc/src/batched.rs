@@ -1,0 +1,200 @@
+//! The interpreter over one SIMD register of frequencies at a time: the same
+//! elimination plan as [`Solver`]'s scalar solve, walked once per batch of
+//! frequencies (8 with AVX-512) in structure-of-arrays lanes
+//! (`havoc_core::lanes`), so the cost of reading the plan is shared by the
+//! lanes. For run-time models that were not compiled: sweeps over many
+//! frequencies and parameter sets (Monte Carlo, tuning).
+//!
+//! A lane whose pivot fails the scalar solver's test (or whose result is not
+//! finite) is solved again by the scalar path, which pivots; the other lanes
+//! keep their values.
+
+use havoc_core::lanes::pulp::WithSimd;
+use havoc_core::lanes::{self as ln, CLanes, Simd};
+use num_complex::Complex64;
+
+use crate::solver::{SolveError, Solver};
+
+impl Solver {
+    /// The outputs at every ω of `omegas` (rad/s) into `out`, output-minor
+    /// (`out[i * n_outputs + o]`, length `omegas.len() * n_outputs`): the
+    /// values of [`Solver::outputs_at`] to rounding, batched.
+    pub fn outputs_batched(
+        &mut self,
+        omegas: &[f64],
+        out: &mut [Complex64],
+    ) -> Result<(), SolveError> {
+        let n_out = self.n_outputs();
+        assert_eq!(
+            out.len(),
+            omegas.len() * n_out,
+            "one row of outputs per frequency"
+        );
+        if let Some(&w) = omegas.iter().find(|w| !w.is_finite()) {
+            return Err(SolveError::NotFinite {
+                freq_hz: w / (2.0 * std::f64::consts::PI),
+            });
+        }
+        if n_out == 0 || omegas.is_empty() {
+            return Ok(());
+        }
+        let mut redo = vec![false; omegas.len()];
+        let pass = Pass {
+            solver: self,
+            omegas,
+            out,
+            redo: &mut redo,
+            n_out,
+        };
+        ln::pulp::Arch::new().dispatch(pass);
+        for (i, _) in redo.iter().enumerate().filter(|(_, r)| **r) {
+            self.outputs_at(omegas[i], &mut out[i * n_out..(i + 1) * n_out])?;
+        }
+        Ok(())
+    }
+}
+
+/// One pass over the frequencies on one instruction set.
+struct Pass<'a> {
+    solver: &'a Solver,
+    omegas: &'a [f64],
+    out: &'a mut [Complex64],
+    redo: &'a mut [bool],
+    n_out: usize,
+}
+
+/// A batch's values: allocated once per pass.
+struct Scratch<S: Simd> {
+    a: Vec<CLanes<S>>,
+    floors: Vec<S::f64s>,
+    recips: Vec<CLanes<S>>,
+    y: Vec<CLanes<S>>,
+    outputs: Vec<CLanes<S>>,
+}
+
+impl WithSimd for Pass<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) {
+        let (n, slots) = (self.solver.n(), self.solver.plan().slots.len());
+        let zero = CLanes::zero(simd);
+        let mut scratch = Scratch::<S> {
+            a: vec![zero; slots],
+            floors: vec![ln::splat(simd, 0.0); n],
+            recips: vec![zero; n],
+            y: vec![zero; n],
+            outputs: vec![zero; self.n_out],
+        };
+        let lanes = S::F64_LANES;
+        for ((w, out), redo) in self
+            .omegas
+            .chunks(lanes)
+            .zip(self.out.chunks_mut(lanes * self.n_out))
+            .zip(self.redo.chunks_mut(lanes))
+        {
+            solve_batch(
+                simd,
+                self.solver,
+                &mut scratch,
+                ln::padded(simd, w),
+                out,
+                redo,
+            );
+        }
+    }
+}
+
+/// The outputs at one batch of frequencies into `out` (`redo` set for the
+/// lanes the scalar path must solve); the same steps as the scalar solver.
+#[inline(always)]
+fn solve_batch<S: Simd>(
+    simd: S,
+    s: &Solver,
+    scratch: &mut Scratch<S>,
+    w: S::f64s,
+    out: &mut [Complex64],
+    redo: &mut [bool],
+) {
+    let plan = &**s.plan();
+    let (n, sys) = (s.n(), &s.system);
+    let (zk, zm, zc) = s.slot_values();
+    let Scratch {
+        a,
+        floors,
+        recips,
+        y,
+        outputs,
+    } = scratch;
+    let w2 = ln::mul(simd, w, w);
+    // Z(ω) on the plan's slots, and each column's squared scale before
+    // elimination for the pivot test (as the scalar factorisation).
+    for (i, entry) in a.iter_mut().enumerate() {
+        *entry = CLanes::new(
+            ln::k_minus_xm(simd, zk[i], zm[i], w2),
+            ln::scale(simd, w, zc[i]),
+        );
+    }
+    for (k, floor) in floors.iter_mut().enumerate() {
+        let scale = plan.columns[k]
+            .iter()
+            .fold(a[plan.diag[k]].norm_sqr(simd), |acc, &(_, slot)| {
+                simd.add_f64s(acc, a[slot].norm_sqr(simd))
+            });
+        *floor = ln::scale(simd, scale, havoc_core::PIVOT_TOLERANCE_SQ);
+    }
+    let mut ok = ln::all_ok(simd);
+    for k in 0..n {
+        let r = a[plan.diag[k]].recip_checked(simd, floors[k], &mut ok);
+        // The updates use the unscaled column; it is scaled afterwards.
+        for (ik, row_updates) in &plan.updates[k] {
+            let l = a[*ik].mul(simd, &r);
+            for &(ij, jk) in row_updates {
+                let t = a[jk];
+                a[ij].sub_mul(simd, &l, &t);
+            }
+        }
+        for &(_, slot) in &plan.columns[k] {
+            a[slot].mul_assign(simd, &r);
+        }
+        recips[k] = r;
+    }
+    // L y = b, D, Lᵀ x = y, in the plan's order.
+    for (yk, &i) in y.iter_mut().zip(&plan.order) {
+        *yk = CLanes::new(ln::splat(simd, sys.kb[i]), ln::scale(simd, w, sys.cb[i]));
+    }
+    for k in 0..n {
+        let yk = y[k];
+        for &(i, slot) in &plan.columns[k] {
+            y[i].sub_mul(simd, &a[slot], &yk);
+        }
+    }
+    for (yk, r) in y.iter_mut().zip(recips.iter()) {
+        yk.mul_assign(simd, r);
+    }
+    for k in (0..n).rev() {
+        let mut acc = y[k];
+        for &(i, slot) in &plan.columns[k] {
+            acc.sub_mul(simd, &a[slot], &y[i]);
+        }
+        y[k] = acc;
+    }
+    let n_out = outputs.len();
+    for (o, value) in outputs.iter_mut().enumerate() {
+        let coefficients = &sys.outputs[o * n..(o + 1) * n];
+        *value = CLanes::zero(simd);
+        for (k, &i) in plan.order.iter().enumerate() {
+            if coefficients[i] != 0.0 {
+                value.add_scaled(simd, &y[k], coefficients[i]);
+            }
+        }
+    }
+    for (l, (row, redo)) in out.chunks_exact_mut(n_out).zip(redo.iter_mut()).enumerate() {
+        let mut again = !ln::lane_ok(simd, ok, l);
+        for (v, value) in row.iter_mut().zip(outputs.iter()) {
+            *v = value.lane(l);
+            again |= !(v.re.is_finite() && v.im.is_finite());
+        }
+        *redo = again;
+    }
+}
