@@ -18,7 +18,11 @@ use crate::solver::{SolveError, Solver};
 impl Solver {
     /// The outputs at every ω of `omegas` (rad/s) into `out`, output-minor
     /// (`out[i * n_outputs + o]`, length `omegas.len() * n_outputs`): the
-    /// values of [`Solver::outputs_at`] to rounding, batched.
+    /// values of [`Solver::outputs_at`] to rounding, batched. The first
+    /// frequency the scalar path cannot solve either is the error.
+    ///
+    /// # Panics
+    /// If `out` does not hold one row of outputs per frequency.
     pub fn outputs_batched(
         &mut self,
         omegas: &[f64],
