@@ -211,6 +211,9 @@ pub fn run(
 ) -> Result<Bands, String> {
     let (varied, samples, seed, freqs, rms_band) =
         (&c.varied, c.samples, c.seed, &c.freqs[..], c.rms_band);
+    if samples == 0 {
+        return Err("a Monte Carlo needs at least one sample".into());
+    }
     let n_out = eqs.outputs.len();
     let rms_freqs = match rms_band {
         Some((a, b, step)) => Some(Grid::with_step(a, b, step)?.freqs()),
