@@ -1,6 +1,6 @@
 //! The command line, end to end (in-process): the contract the issues spell out.
 
-use havoc_tests::{havoc, model_path, reproduces, MODEL_MD_CHECK_VALUES};
+use havoc_tests::{havoc, load, model_path, reproduces, MODEL_MD_CHECK_VALUES};
 
 fn path(name: &str) -> String {
     model_path(name).to_str().unwrap().to_string()
@@ -440,4 +440,46 @@ model bare extends pre {
     assert_eq!(k("pre"), k("bare"));
     let bundled = havoc(&["check", &path("hand8")]);
     assert!(!bundled.stderr.contains("preload"), "{}", bundled.stderr);
+}
+
+/// `--outputs` takes DOF names too: the wrist DOF over the handle is the
+/// HTW output and the upper arm's rotation is HTUrot; the fingers' DOF, which
+/// no output names, against the interpreter's DOF response.
+#[test]
+fn sweep_outputs_may_name_dofs() {
+    let p = path("hand8");
+    let run = havoc(&[
+        "sweep",
+        &p,
+        "--at",
+        "3,40,250",
+        "--outputs",
+        "HTW,xw,HTUrot,th,xq",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let m = load(std::path::Path::new(&p));
+    let eqs = havoc_model::derive(&m);
+    let mut solver = havoc::Solver::new(&eqs, &m.defaults());
+    let xq = eqs.dofs.iter().position(|d| d == "xq").unwrap();
+    for line in run.stdout.lines().skip(1) {
+        let c: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1e-300);
+        assert!(close(c[1], c[3]) && close(c[2], c[4]), "{line}");
+        assert!(close(c[5], c[7]) && close(c[6], c[8]), "{line}");
+        let r = solver.response(2.0 * std::f64::consts::PI * c[0]).unwrap();
+        assert!(close(c[9], r.dofs[xq].norm()), "{line}");
+        assert!(close(c[10], r.dofs[xq].arg().to_degrees()), "{line}");
+    }
+    let bad = havoc(&["sweep", &p, "--at", "3", "--outputs", "wrist"]);
+    assert_eq!(bad.code, 2);
+    assert!(
+        bad.stderr.contains("no output or DOF `wrist`"),
+        "{}",
+        bad.stderr
+    );
+    assert!(
+        bad.stderr.contains("DOFs: xq, xr, xf, xw, xa, ux, uy, th"),
+        "{}",
+        bad.stderr
+    );
 }

@@ -48,7 +48,8 @@ pub struct Args {
     )]
     at: Option<String>,
     /// Which outputs, `A,B` (default: all). `impedance` (N*s/m) and
-    /// `apparent_mass` (kg) give the driving-point values at the input.
+    /// `apparent_mass` (kg) give the driving-point values at the input; a
+    /// DOF's name (as `havoc info` lists them) its motion over the input's.
     #[arg(long, value_name = "A,B")]
     outputs: Option<String>,
     /// Output format.
@@ -66,6 +67,8 @@ const CONDITION_WARNING: f64 = 1e8;
 #[derive(Clone, Copy)]
 enum Column {
     Output(usize),
+    /// A DOF's motion over the input motion, by its name in `havoc info`.
+    Dof(usize),
     Impedance,
     ApparentMass,
 }
@@ -124,7 +127,7 @@ fn grid(args: &Args) -> Result<Vec<f64>, Failure> {
     .freqs())
 }
 
-fn columns(args: &Args, names: &[&str]) -> Result<Vec<(String, Column)>, Failure> {
+fn columns(args: &Args, names: &[&str], dofs: &[String]) -> Result<Vec<(String, Column)>, Failure> {
     let Some(list) = &args.outputs else {
         return Ok(names
             .iter()
@@ -134,14 +137,17 @@ fn columns(args: &Args, names: &[&str]) -> Result<Vec<(String, Column)>, Failure
     };
     let mut cols = Vec::new();
     for part in list.split(',').map(str::trim) {
-        let col = match (names.iter().position(|n| *n == part), part) {
-            (Some(i), _) => Column::Output(i),
-            (None, "impedance") => Column::Impedance,
-            (None, "apparent_mass") => Column::ApparentMass,
-            (None, _) => {
+        let dof = dofs.iter().position(|d| d == part);
+        let col = match (names.iter().position(|n| *n == part), part, dof) {
+            (Some(i), _, _) => Column::Output(i),
+            (None, "impedance", _) => Column::Impedance,
+            (None, "apparent_mass", _) => Column::ApparentMass,
+            (None, _, Some(d)) => Column::Dof(d),
+            (None, _, None) => {
                 return fail(format!(
-                    "--outputs: the model has no output `{part}`; its outputs are: {} (and impedance, apparent_mass)",
-                    names.join(", ")
+                    "--outputs: the model has no output or DOF `{part}`; its outputs are: {} (and impedance, apparent_mass; DOFs: {})",
+                    names.join(", "),
+                    dofs.join(", ")
                 ))
             }
         };
@@ -167,7 +173,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     crate::common::warn_if_unstable(&l, err);
     crate::common::warn_undriven(&l.model, &l.eqs, err);
     let names: Vec<&str> = l.model.outputs.iter().map(|o| o.name.as_str()).collect();
-    let cols = columns(args, &names)?;
+    let cols = columns(args, &names, &l.eqs.dofs)?;
     let mut solver = Solver::new(&l.eqs, &l.values);
     // The outputs by the batched solve (as every other grid of havoc's), the
     // input force for impedance and apparent mass by the scalar one.
@@ -209,6 +215,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                         "{name} is not defined at 0 Hz (the input does not move at zero frequency)"
                     ))
                 }
+                Column::Dof(d) => response()?.dofs[*d],
                 Column::Impedance => response()?.impedance(omega),
                 Column::ApparentMass => response()?.apparent_mass(omega),
             };
