@@ -5,9 +5,9 @@
 //! lanes. For run-time models that were not compiled: sweeps over many
 //! frequencies and parameter sets (Monte Carlo, tuning).
 //!
-//! A lane whose pivot fails the scalar solver's test (or whose result is not
-//! finite) is solved again by the scalar path, which pivots; the other lanes
-//! keep their values.
+//! A lane whose pivot fails the scalar solver's test (or with a DOF or an
+//! output that is not finite) is solved again by the scalar path, which
+//! pivots and reports; the other lanes keep their values.
 
 use havoc_core::lanes::pulp::WithSimd;
 use havoc_core::lanes::{self as ln, CLanes, Simd};
@@ -182,6 +182,12 @@ fn solve_batch<S: Simd>(
             acc.sub_mul(simd, &a[slot], &y[i]);
         }
         y[k] = acc;
+    }
+    // As the scalar solve, every DOF must be finite, not only those the
+    // outputs combine (|x|² overflowing sends a finite lane to it as well).
+    let infinity = ln::splat(simd, f64::INFINITY);
+    for yk in y.iter() {
+        ok = simd.and_m64s(ok, simd.less_than_f64s(yk.norm_sqr(simd), infinity));
     }
     let n_out = outputs.len();
     for (o, value) in outputs.iter_mut().enumerate() {
