@@ -483,3 +483,33 @@ fn sweep_outputs_may_name_dofs() {
         bad.stderr
     );
 }
+
+/// A model that declares no output still sweeps its DOFs and impedance:
+/// one row per frequency, the DOF against the base-excited oscillator.
+#[test]
+fn sweep_of_a_model_without_outputs_has_every_row() {
+    let file = havoc_tests::scratch_file(
+        "no-outputs",
+        "noout.havoc",
+        "model t { input base: x; mass m1 = 1 kg; link s: base -- m1 { k = 5e3 N/m, c = 10 N*s/m } }",
+    );
+    let run = havoc(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--at",
+        "5,10,20",
+        "--outputs",
+        "impedance,m1",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let rows: Vec<&str> = run.stdout.lines().skip(1).collect();
+    assert_eq!(rows.len(), 3, "{}", run.stdout);
+    for row in rows {
+        let c: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        let w = 2.0 * std::f64::consts::PI * c[0];
+        let t = ((5e3f64.powi(2) + (10.0 * w).powi(2))
+            / ((5e3 - w * w).powi(2) + (10.0 * w).powi(2)))
+        .sqrt();
+        assert!((c[3] - t).abs() < 1e-12 * t, "{row}");
+    }
+}

@@ -94,10 +94,8 @@ pub fn output_table(solver: &mut Solver, freqs: &[f64]) -> Result<Vec<Vec<Comple
         .collect();
     let mut flat = vec![Complex64::new(0.0, 0.0); freqs.len() * n_out];
     solver.outputs_batched(&omegas, &mut flat)?;
-    Ok(flat
-        .chunks(n_out.max(1))
-        .take(freqs.len())
-        .map(<[Complex64]>::to_vec)
+    Ok((0..freqs.len())
+        .map(|i| flat[i * n_out..(i + 1) * n_out].to_vec())
         .collect())
 }
 
