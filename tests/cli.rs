@@ -473,12 +473,13 @@ fn sweep_outputs_may_name_dofs() {
     let bad = havoc(&["sweep", &p, "--at", "3", "--outputs", "wrist"]);
     assert_eq!(bad.code, 2);
     assert!(
-        bad.stderr.contains("no output or DOF `wrist`"),
+        bad.stderr.contains("no output `wrist`, nor a DOF"),
         "{}",
         bad.stderr
     );
     assert!(
-        bad.stderr.contains("DOFs: xq, xr, xf, xw, xa, ux, uy, th"),
+        bad.stderr
+            .contains("its DOFs: xq, xr, xf, xw, xa, ux, uy, th"),
         "{}",
         bad.stderr
     );

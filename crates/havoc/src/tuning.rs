@@ -330,12 +330,16 @@ fn band(objective: &Objective) -> Vec<f64> {
 pub fn measure(eqs: &Equations, values: &[f64], objective: &Objective) -> Result<f64, String> {
     let freqs = band(objective);
     let mut s = Solver::new(eqs, values);
+    let mags: Vec<f64> = crate::sweep::output_table(&mut s, &freqs)
+        .map_err(|e| e.to_string())?
+        .iter()
+        .map(|row| row[objective.output].norm())
+        .collect();
     let mut mag = |f: f64| -> Result<f64, String> {
         s.response(2.0 * std::f64::consts::PI * f)
             .map(|r| r.outputs[objective.output].norm())
             .map_err(|e| e.to_string())
     };
-    let mags: Vec<f64> = freqs.iter().map(|&f| mag(f)).collect::<Result<_, _>>()?;
     match objective.kind {
         Kind::Rms => Ok(crate::sweep::band_rms(&freqs, &mags)),
         Kind::Peak => {

@@ -145,7 +145,7 @@ fn columns(args: &Args, names: &[&str], dofs: &[String]) -> Result<Vec<(String, 
             (None, _, Some(d)) => Column::Dof(d),
             (None, _, None) => {
                 return fail(format!(
-                    "--outputs: the model has no output or DOF `{part}`; its outputs are: {} (and impedance, apparent_mass; DOFs: {})",
+                    "--outputs: the model has no output `{part}`, nor a DOF of that name; its outputs are: {} (and impedance, apparent_mass), its DOFs: {}",
                     names.join(", "),
                     dofs.join(", ")
                 ))
