@@ -375,6 +375,38 @@ fn montecarlo_is_reproducible_bit_for_bit_on_one_and_two_threads() {
         d["rms"]["HTW"]["p95"].as_f64().unwrap(),
     );
     assert!(lo < mid && mid < hi, "{lo} {mid} {hi}");
+    // A band RMS alone: the same draws and values, without the |T| bands.
+    let rms_only = havoc(&[
+        "montecarlo",
+        p,
+        "--vary",
+        "Kw=normal:5e3N/m:15%",
+        "--vary",
+        "mi=uniform:0.08kg:0.16kg",
+        "--samples",
+        "300",
+        "--seed",
+        "7",
+        "--rms",
+        "1:20",
+        "--json",
+    ]);
+    assert_eq!(rms_only.code, 0, "{}", rms_only.stderr);
+    let r: serde_json::Value = serde_json::from_str(&rms_only.stdout).unwrap();
+    assert_eq!(r["rms"], d["rms"]);
+    assert_eq!(r["freq_hz"].as_array().map(Vec::len), Some(0));
+    let no_grid = havoc(&[
+        "montecarlo",
+        p,
+        "--vary",
+        "Kw=normal:5e3N/m:15%",
+        "--rms",
+        "1:20",
+        "-o",
+        "bands.csv",
+    ]);
+    assert_eq!(no_grid.code, 2);
+    assert!(no_grid.stderr.contains("give --freq"), "{}", no_grid.stderr);
 }
 
 #[test]

@@ -1,5 +1,7 @@
-//! `havoc montecarlo FILE --vary NAME=normal:MEAN:SD|uniform:LO:HI ... (--freq A:B | --at ...)`:
-//! percentile bands (5/50/95 %) of every output's |T| and of a band RMS.
+//! `havoc montecarlo FILE --vary NAME=normal:MEAN:SD|uniform:LO:HI ... (--freq A:B | --at ...) [--rms F1:F2]`:
+//! percentile bands (5/50/95 %) of every output's |T| and of a band RMS
+//! (either alone: `--rms` without a grid keeps one value per output and
+//! sample, for campaigns of millions of samples).
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -14,7 +16,12 @@ use crate::common::{fail, load, parse_list, with_output, Failure, ModelArgs};
 
 /// Arguments of `havoc montecarlo`.
 #[derive(clap::Args, Debug)]
-#[command(group(clap::ArgGroup::new("grid").required(true).args(["freq", "at"])))]
+#[command(group(
+    clap::ArgGroup::new("grid")
+        .required(true)
+        .multiple(true)
+        .args(["freq", "at", "rms"])
+))]
 pub struct Args {
     #[command(flatten)]
     model: ModelArgs,
@@ -32,7 +39,7 @@ pub struct Args {
     #[arg(long)]
     jobs: Option<usize>,
     /// Frequency range `A:B` in Hz (log-spaced, `--points` of them).
-    #[arg(long, value_name = "A:B")]
+    #[arg(long, value_name = "A:B", conflicts_with = "at")]
     freq: Option<String>,
     /// Points of the range.
     #[arg(long, default_value_t = 200, requires = "freq")]
@@ -173,8 +180,12 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
             .freqs()
         }
         (None, Some(at)) => parse_list(at, "--at")?,
-        (None, None) => return fail("give --freq A:B or --at F1,..."),
+        // A band RMS alone (the argument group requires one of the three).
+        (None, None) => Vec::new(),
     };
+    if freqs.is_empty() && (args.output.is_some() || args.figure.is_some()) {
+        return fail("-o and --figure write the |T| bands: give --freq A:B or --at F1,...");
+    }
     let rms_band = match &args.rms {
         None => None,
         Some(spec) => {
@@ -204,14 +215,15 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     let bar = ProgressBar::new(args.samples as u64);
     let tick = || bar.inc(1);
     // Every sample's |T| at every frequency is kept for the percentiles.
-    let kept = args.samples as f64 * freqs.len() as f64 * l.model.outputs.len().max(1) as f64;
+    let columns = freqs.len() + usize::from(rms_band.is_some());
+    let kept = args.samples as f64 * columns as f64 * l.model.outputs.len().max(1) as f64;
     const MAX_KEPT: f64 = 2e8;
     if kept > MAX_KEPT {
         return fail(format!(
-            "--samples {}: {} samples x {} frequencies x {} outputs would keep {kept:.2e} values; at most {MAX_KEPT:e} (fewer samples or frequencies)",
+            "--samples {}: {} samples x {} frequencies (and band RMS) x {} outputs would keep {kept:.2e} values; at most {MAX_KEPT:e} (fewer samples or frequencies)",
             args.samples,
             args.samples,
-            freqs.len(),
+            columns,
             l.model.outputs.len()
         ));
     }
