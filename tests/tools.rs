@@ -641,3 +641,141 @@ fn isolator_settings_go_to_the_models_that_have_the_parameter() {
         neither.stderr
     );
 }
+
+/// `explore` evaluates every design of the grid: each CSV row's objective is
+/// what tune-dva's measure gives at that row's values (recomputed here, bit
+/// for bit), and the best designs are the lowest rows.
+#[test]
+fn explore_evaluates_every_design_of_the_grid() {
+    let path = model_path("hand8_isolator_dva");
+    let p = path.to_str().unwrap();
+    let csv_path = havoc_tests::scratch_dir("explore").join("designs.csv");
+    let args = [
+        "explore",
+        p,
+        "--grid",
+        "Ki=800N/m:2400N/m:4",
+        "--grid",
+        "Ci=1N*s/m:16N*s/m:3:log",
+        "--objective",
+        "rms:HTF:10:100",
+        "--best",
+        "3",
+        "--format",
+        "json",
+        "-o",
+        csv_path.to_str().unwrap(),
+    ];
+    let run = havoc(&args);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let model = load(&path);
+    let eqs = havoc_model::derive(&model);
+    let objective = havoc::tuning::parse_objective("rms:HTF:10:100", &model).unwrap();
+    let (ki, ci) = (
+        model.param_index("Ki").unwrap(),
+        model.param_index("Ci").unwrap(),
+    );
+    let text = std::fs::read_to_string(&csv_path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("Ki,Ci,objective"));
+    let rows: Vec<[f64; 3]> = lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    assert_eq!(rows.len(), 12);
+    // Ki slowest, Ci fastest, log-spaced 1, 4, 16.
+    assert_eq!(
+        [rows[0][0], rows[3][0], rows[11][0]],
+        [800.0, 1333.3333333333333, 2400.0]
+    );
+    for (r, want) in rows[..3].iter().zip([1.0, 4.0, 16.0]) {
+        assert!((r[1] - want).abs() < 1e-12 * want, "{r:?}");
+    }
+    for r in &rows {
+        let mut values = model.defaults();
+        values[ki] = r[0];
+        values[ci] = r[1];
+        let j = havoc::tuning::measure(&eqs, &values, &objective).unwrap();
+        assert_eq!(r[2], j, "{r:?}");
+    }
+    let doc: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let mut sorted = rows.clone();
+    sorted.sort_by(|a, b| a[2].total_cmp(&b[2]));
+    let best = doc["best"].as_array().unwrap();
+    assert_eq!(best.len(), 3);
+    for (b, r) in best.iter().zip(&sorted) {
+        assert_eq!(b["objective"].as_f64().unwrap(), r[2]);
+        assert_eq!(b["values"]["Ki"].as_f64().unwrap(), r[0]);
+    }
+    assert_eq!(doc["designs"], 12);
+    assert_eq!(doc["invalid"], 0);
+}
+
+/// The peak transmissibility of the base-excited oscillator over its
+/// damping, against the closed form |T| = |k + iωc| / |k − mω² + iωc|
+/// maximised here by a fine scan and golden section; designs whose derived
+/// stiffness would be negative are counted as invalid, not evaluated.
+#[test]
+fn explore_matches_the_closed_form_peak_and_skips_invalid_designs() {
+    let file = havoc_tests::scratch_file(
+        "explore-sdof",
+        "sdof.havoc",
+        "model sdof {
+            param k: stiffness = 4e4 N/m;
+            param c: damping = 40 N*s/m;
+            input base: x;
+            mass m1 = 1 kg;
+            link s: base -- m1 { k = k - 1e4 N/m, c = c }
+            output T = m1 / base;
+        }",
+    );
+    let run = havoc(&[
+        "explore",
+        file.to_str().unwrap(),
+        "--grid",
+        "c=20N*s/m:400N*s/m:5",
+        "--grid",
+        "k=0N/m:4e4N/m:5",
+        "--objective",
+        "peak:T:1:100",
+        "--best",
+        "20",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let doc: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    // k = 0 N/m gives a stiffness of −1e4 N/m: invalid for every c.
+    assert_eq!(doc["invalid"], 5);
+    let best = doc["best"].as_array().unwrap();
+    assert_eq!(best.len(), 20);
+    for b in best {
+        let (c, k) = (
+            b["values"]["c"].as_f64().unwrap(),
+            b["values"]["k"].as_f64().unwrap() - 1e4,
+        );
+        let t = |f: f64| {
+            let w = 2.0 * std::f64::consts::PI * f;
+            ((k * k + (c * w).powi(2)) / ((k - w * w).powi(2) + (c * w).powi(2))).sqrt()
+        };
+        let fine = (0..=99_000).map(|i| 1.0 + i as f64 * 1e-3);
+        let top = fine.fold(1.0, |a: f64, f| if t(f) > t(a) { f } else { a });
+        let (mut lo, mut hi) = ((top - 1e-3f64).max(1.0), (top + 1e-3f64).min(100.0));
+        for _ in 0..80 {
+            let (a, b) = (hi - 0.618 * (hi - lo), lo + 0.618 * (hi - lo));
+            if t(a) > t(b) {
+                hi = b;
+            } else {
+                lo = a;
+            }
+        }
+        let peak = t(0.5 * (lo + hi)).max(t(1.0)).max(t(100.0));
+        let got = b["objective"].as_f64().unwrap();
+        assert!(
+            (got - peak).abs() < 1e-9 * peak,
+            "c {c} k {k}: {got} vs {peak}"
+        );
+    }
+}

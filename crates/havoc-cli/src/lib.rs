@@ -45,6 +45,8 @@ enum Command {
     Sensitivity(commands::sensitivity::Args),
     /// Population uncertainty: Monte-Carlo percentile bands of |T| and band RMS.
     Montecarlo(commands::montecarlo::Args),
+    /// An objective (band RMS or peak) over a full factorial grid of designs.
+    Explore(commands::explore::Args),
     /// Tune a dynamic vibration absorber: Den Hartog's start, then a gradient search.
     #[command(name = "tune-dva")]
     TuneDva(commands::tune::Args),
@@ -79,6 +81,7 @@ pub fn run(args: &[String], out: &mut dyn Write, err: &mut dyn Write) -> i32 {
         Command::Isolator(a) => commands::isolator::run(&a, out, err),
         Command::Sensitivity(a) => commands::sensitivity::run(&a, out, err),
         Command::Montecarlo(a) => commands::montecarlo::run(&a, out, err),
+        Command::Explore(a) => commands::explore::run(&a, out, err),
         Command::TuneDva(a) => commands::tune::run(&a, out, err),
         Command::Simulate(a) => commands::simulate::run(&a, out, err),
     };

@@ -7,6 +7,7 @@
 #![forbid(unsafe_code)]
 
 mod batched;
+pub mod explore;
 pub mod exposure;
 pub mod isolator;
 pub mod modal;

@@ -328,9 +328,13 @@ fn band(objective: &Objective) -> Vec<f64> {
 /// The exact objective: RMS on the grid, or the peak refined by golden section
 /// around the grid's largest value.
 pub fn measure(eqs: &Equations, values: &[f64], objective: &Objective) -> Result<f64, String> {
+    measure_with(&mut Solver::new(eqs, values), objective)
+}
+
+/// [`measure`] with a solver already made for the parameter set.
+pub fn measure_with(s: &mut Solver, objective: &Objective) -> Result<f64, String> {
     let freqs = band(objective);
-    let mut s = Solver::new(eqs, values);
-    let mags: Vec<f64> = crate::sweep::output_table(&mut s, &freqs)
+    let mags: Vec<f64> = crate::sweep::output_table(s, &freqs)
         .map_err(|e| e.to_string())?
         .iter()
         .map(|row| row[objective.output].norm())

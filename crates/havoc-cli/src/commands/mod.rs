@@ -1,6 +1,7 @@
 //! One module per command.
 
 pub mod check;
+pub mod explore;
 pub mod exposure;
 pub mod info;
 pub mod isolator;

@@ -1,0 +1,237 @@
+//! Design exploration: an objective (band RMS or peak of an output, as
+//! [`crate::tuning::measure`] computes it) at every point of a full
+//! factorial grid over some parameters, in parallel.
+//!
+//! Design i takes its values from its digits in the mixed radix of the axes'
+//! lengths, the last axis varying fastest; each design is computed on its
+//! own, so results do not depend on the number of threads.
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+use havoc_model::plan::Plan;
+use havoc_model::tape::EquationsTape;
+use havoc_model::Equations;
+
+use crate::solver::Solver;
+use crate::tuning::{measure_with, Objective};
+
+/// The most designs one exploration evaluates.
+pub const MAX_DESIGNS: usize = 100_000_000;
+
+/// One explored parameter and its values (SI).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    /// Parameter index.
+    pub param: usize,
+    /// The values it takes.
+    pub values: Vec<f64>,
+}
+
+impl Axis {
+    /// `points` values from `lo` to `hi` inclusive, evenly spaced, or evenly
+    /// on a log scale (then `lo` must be above 0).
+    pub fn spaced(
+        param: usize,
+        lo: f64,
+        hi: f64,
+        points: usize,
+        log: bool,
+    ) -> Result<Axis, String> {
+        if points == 0 || !(lo.is_finite() && hi.is_finite()) {
+            return Err("needs finite ends and at least 1 point".into());
+        }
+        if points == 1 && lo != hi {
+            return Err("one point needs LO = HI (or give at least 2 points)".into());
+        }
+        if points > 1 && hi <= lo {
+            return Err("needs LO < HI".into());
+        }
+        if log && lo <= 0.0 {
+            return Err("a log-spaced axis must start above 0".into());
+        }
+        let at = |k: usize| {
+            if points == 1 {
+                return lo;
+            }
+            let t = k as f64 / (points - 1) as f64;
+            if k == points - 1 {
+                hi
+            } else if log {
+                lo * (hi / lo).powf(t)
+            } else {
+                lo + t * (hi - lo)
+            }
+        };
+        Ok(Axis {
+            param,
+            values: (0..points).map(at).collect(),
+        })
+    }
+}
+
+/// Number of designs of a grid, or None above [`MAX_DESIGNS`].
+pub fn design_count(axes: &[Axis]) -> Option<usize> {
+    axes.iter()
+        .try_fold(1usize, |n, a| n.checked_mul(a.values.len()))
+        .filter(|&n| n <= MAX_DESIGNS)
+}
+
+/// Design `i`'s values of the axes' parameters, in the order of `axes`.
+pub fn design(axes: &[Axis], mut i: usize) -> Vec<f64> {
+    let mut values = vec![0.0; axes.len()];
+    for (v, axis) in values.iter_mut().zip(axes).rev() {
+        let n = axis.values.len();
+        *v = axis.values[i % n];
+        i /= n;
+    }
+    values
+}
+
+/// What an exploration found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Exploration {
+    /// The objective of each design, NaN where it was not evaluated.
+    pub objective: Vec<f64>,
+    /// Designs whose parameter set is not a valid model (a derived value
+    /// out of its domain), not evaluated.
+    pub invalid: usize,
+    /// Designs whose response could not be solved, and the first message.
+    pub failed: usize,
+    /// The first failure's message (by design index).
+    pub first_failure: Option<String>,
+}
+
+impl Exploration {
+    /// The `k` designs of lowest objective, best first (index, objective).
+    pub fn best(&self, k: usize) -> Vec<(usize, f64)> {
+        let mut ranked: Vec<(usize, f64)> = self
+            .objective
+            .iter()
+            .copied()
+            .enumerate()
+            .filter(|(_, j)| !j.is_nan())
+            .collect();
+        ranked.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        ranked.truncate(k);
+        ranked
+    }
+}
+
+/// The objective at every design of the grid around `base`; a design that
+/// `valid` rejects is counted and skipped, one that cannot be solved (a
+/// singular Z in the band) counted with its message. `tick` is called after
+/// each design.
+pub fn explore(
+    eqs: &Equations,
+    base: &[f64],
+    axes: &[Axis],
+    objective: &Objective,
+    valid: &(dyn Fn(&[f64]) -> bool + Sync),
+    tick: &(dyn Fn() + Sync),
+) -> Result<Exploration, String> {
+    let count = design_count(axes)
+        .ok_or_else(|| format!("more than {MAX_DESIGNS} designs; use fewer points"))?;
+    let plan = Arc::new(Plan::new(&eqs.pattern()));
+    let tape = EquationsTape::new(eqs);
+    let n_out = eqs.outputs.len();
+    let results: Vec<Result<f64, Option<String>>> = (0..count)
+        .into_par_iter()
+        .map_init(
+            || base.to_vec(),
+            |values, i| {
+                for (axis, v) in axes.iter().zip(design(axes, i)) {
+                    values[axis.param] = v;
+                }
+                let result = if valid(values) {
+                    let mut s = Solver::with_plan(tape.evaluate(values), plan.clone(), n_out);
+                    measure_with(&mut s, objective).map_err(|e| Some(format!("design {i}: {e}")))
+                } else {
+                    Err(None)
+                };
+                tick();
+                result
+            },
+        )
+        .collect();
+    let mut out = Exploration {
+        objective: Vec::with_capacity(count),
+        invalid: 0,
+        failed: 0,
+        first_failure: None,
+    };
+    for r in results {
+        match r {
+            Ok(j) => out.objective.push(j),
+            Err(why) => {
+                out.objective.push(f64::NAN);
+                match why {
+                    None => out.invalid += 1,
+                    Some(message) => {
+                        out.failed += 1;
+                        out.first_failure.get_or_insert(message);
+                    }
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axes_span_their_ends() {
+        let a = Axis::spaced(0, 1.0, 3.0, 5, false).unwrap();
+        assert_eq!(a.values, [1.0, 1.5, 2.0, 2.5, 3.0]);
+        let l = Axis::spaced(0, 1.0, 1000.0, 4, true).unwrap();
+        for (v, want) in l.values.iter().zip([1.0, 10.0, 100.0, 1000.0]) {
+            assert!((v - want).abs() <= 1e-12 * want, "{v}");
+        }
+        assert_eq!(l.values[3], 1000.0);
+        assert_eq!(Axis::spaced(0, 2.0, 2.0, 1, false).unwrap().values, [2.0]);
+        assert!(Axis::spaced(0, 1.0, 2.0, 1, false).is_err());
+        assert!(Axis::spaced(0, 2.0, 1.0, 3, false).is_err());
+        assert!(Axis::spaced(0, 0.0, 1.0, 3, true).is_err());
+        assert!(Axis::spaced(0, 0.0, f64::INFINITY, 3, false).is_err());
+    }
+
+    /// Every design once, the last axis fastest.
+    #[test]
+    fn designs_enumerate_the_grid() {
+        let axes = [
+            Axis {
+                param: 3,
+                values: vec![1.0, 2.0],
+            },
+            Axis {
+                param: 0,
+                values: vec![10.0, 20.0, 30.0],
+            },
+        ];
+        assert_eq!(design_count(&axes), Some(6));
+        let all: Vec<Vec<f64>> = (0..6).map(|i| design(&axes, i)).collect();
+        assert_eq!(
+            all,
+            [
+                [1.0, 10.0],
+                [1.0, 20.0],
+                [1.0, 30.0],
+                [2.0, 10.0],
+                [2.0, 20.0],
+                [2.0, 30.0]
+            ]
+        );
+        let huge = vec![
+            Axis {
+                param: 0,
+                values: vec![0.0; 100_000]
+            };
+            2
+        ];
+        assert_eq!(design_count(&huge), None);
+    }
+}
