@@ -779,3 +779,43 @@ fn explore_matches_the_closed_form_peak_and_skips_invalid_designs() {
         );
     }
 }
+
+/// A design that cannot be solved (undamped, its resonance exactly on the
+/// band's first frequency, 1 Hz: Z = k − ω²m = 0 there) is counted with its
+/// message; the others are evaluated.
+#[test]
+fn explore_counts_designs_it_cannot_solve() {
+    let file = havoc_tests::scratch_file(
+        "explore-undamped",
+        "undamped.havoc",
+        "model held {
+            param k: stiffness = 100 N/m;
+            input base: x;
+            mass a = 1 kg;
+            spring s: base -- a = k;
+            output T = a / base;
+        }",
+    );
+    let w = 2.0 * std::f64::consts::PI;
+    let (lo, hi) = (w * w, w * w + 200.0);
+    let grid = format!("k={lo:?}N/m:{hi:?}N/m:3");
+    let run = havoc(&[
+        "explore",
+        file.to_str().unwrap(),
+        "--grid",
+        &grid,
+        "--objective",
+        "rms:T:1:10",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let doc: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    assert_eq!(doc["failed"], 1, "{doc}");
+    let first = doc["first_failure"].as_str().unwrap();
+    assert!(
+        first.starts_with("design 0:") && first.contains("singular"),
+        "{first}"
+    );
+    assert_eq!(doc["best"].as_array().unwrap().len(), 2);
+}

@@ -6,7 +6,8 @@
 //! lengths, the last axis varying fastest; each design is computed on its
 //! own, so results do not depend on the number of threads.
 
-use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 
@@ -97,7 +98,7 @@ pub struct Exploration {
     /// Designs whose parameter set is not a valid model (a derived value
     /// out of its domain), not evaluated.
     pub invalid: usize,
-    /// Designs whose response could not be solved, and the first message.
+    /// Designs whose response could not be solved.
     pub failed: usize,
     /// The first failure's message (by design index).
     pub first_failure: Option<String>,
@@ -136,7 +137,12 @@ pub fn explore(
     let plan = Arc::new(Plan::new(&eqs.pattern()));
     let tape = EquationsTape::new(eqs);
     let n_out = eqs.outputs.len();
-    let results: Vec<Result<f64, Option<String>>> = (0..count)
+    // One f64 per design (NaN where not evaluated), the counts and the
+    // first failure beside it, so a grid of millions of designs stays small.
+    let invalid = AtomicUsize::new(0);
+    let failed = AtomicUsize::new(0);
+    let first_failure: Mutex<Option<(usize, String)>> = Mutex::new(None);
+    let objective_values: Vec<f64> = (0..count)
         .into_par_iter()
         .map_init(
             || base.to_vec(),
@@ -144,38 +150,34 @@ pub fn explore(
                 for (axis, v) in axes.iter().zip(design(axes, i)) {
                     values[axis.param] = v;
                 }
-                let result = if valid(values) {
+                let j = if valid(values) {
                     let mut s = Solver::with_plan(tape.evaluate(values), plan.clone(), n_out);
-                    measure_with(&mut s, objective).map_err(|e| Some(format!("design {i}: {e}")))
+                    measure_with(&mut s, objective).unwrap_or_else(|e| {
+                        failed.fetch_add(1, Ordering::Relaxed);
+                        let mut first = first_failure.lock().unwrap_or_else(|p| p.into_inner());
+                        if first.as_ref().is_none_or(|(k, _)| i < *k) {
+                            *first = Some((i, format!("design {i}: {e}")));
+                        }
+                        f64::NAN
+                    })
                 } else {
-                    Err(None)
+                    invalid.fetch_add(1, Ordering::Relaxed);
+                    f64::NAN
                 };
                 tick();
-                result
+                j
             },
         )
         .collect();
-    let mut out = Exploration {
-        objective: Vec::with_capacity(count),
-        invalid: 0,
-        failed: 0,
-        first_failure: None,
+    let out = Exploration {
+        objective: objective_values,
+        invalid: invalid.into_inner(),
+        failed: failed.into_inner(),
+        first_failure: first_failure
+            .into_inner()
+            .unwrap_or_else(|p| p.into_inner())
+            .map(|(_, message)| message),
     };
-    for r in results {
-        match r {
-            Ok(j) => out.objective.push(j),
-            Err(why) => {
-                out.objective.push(f64::NAN);
-                match why {
-                    None => out.invalid += 1,
-                    Some(message) => {
-                        out.failed += 1;
-                        out.first_failure.get_or_insert(message);
-                    }
-                }
-            }
-        }
-    }
     Ok(out)
 }
 
