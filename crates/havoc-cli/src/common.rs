@@ -31,6 +31,20 @@ pub fn fail<T>(msg: impl Into<String>) -> Result<T, Failure> {
     Err(Failure(format!("error: {}", msg.into())))
 }
 
+/// The thread pool of `--jobs N` (default: one worker per core).
+pub fn worker_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, Failure> {
+    if jobs == Some(0) {
+        return fail("--jobs 0: at least one worker is needed");
+    }
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(j) = jobs {
+        builder = builder.num_threads(j);
+    }
+    builder
+        .build()
+        .map_err(|e| Failure(format!("error: cannot start the workers: {e}")))
+}
+
 /// The model-selecting arguments every model command takes.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ModelArgs {

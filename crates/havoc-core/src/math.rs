@@ -1,7 +1,8 @@
 //! Scalar functions for generated code, from libm so they work without std.
 
 /// Sine; exact (0 or ±1) at whole multiples of π/2 such as 90 or 180 deg.
-#[inline]
+/// Not inlined: generated code calls it once per matrix entry that has it,
+/// and a copy per call site grew the embedded example's code by half.
 pub fn sin(x: f64) -> f64 {
     match quarter_turns(x) {
         Some(q) => [0.0, 1.0, 0.0, -1.0][q],
@@ -10,7 +11,7 @@ pub fn sin(x: f64) -> f64 {
 }
 
 /// Cosine; exact (0 or ±1) at whole multiples of π/2 such as 90 or 180 deg.
-#[inline]
+/// Not inlined, as [`sin`].
 pub fn cos(x: f64) -> f64 {
     match quarter_turns(x) {
         Some(q) => [1.0, 0.0, -1.0, 0.0][q],

@@ -73,9 +73,6 @@ fn parse_axis(model: &havoc_model::Model, spec: &str) -> Result<Axis, Failure> {
 
 /// Runs `havoc explore`.
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
-    if args.jobs == Some(0) {
-        return fail("--jobs must be at least 1");
-    }
     let l = load(&args.model, err)?;
     crate::common::warn_if_unstable(&l, err);
     let objective = tuning::parse_objective(&args.objective, &l.model)
@@ -98,13 +95,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
             "--grid: more than {MAX_DESIGNS} designs; use fewer points"
         ));
     };
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(j) = args.jobs {
-        builder = builder.num_threads(j);
-    }
-    let pool = builder
-        .build()
-        .map_err(|e| Failure(format!("error: {e}")))?;
+    let pool = crate::common::worker_pool(args.jobs)?;
     let bar = ProgressBar::new(count as u64);
     let tick = || bar.inc(1);
     let validity = l.model.validity();

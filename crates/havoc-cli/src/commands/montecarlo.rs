@@ -205,13 +205,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         havoc::sweep::check_points((b - a) / step + 1.0)
             .map_err(|e| Failure(format!("error: --rms {spec}: {e}")))?;
     }
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(j) = args.jobs {
-        builder = builder.num_threads(j);
-    }
-    let pool = builder
-        .build()
-        .map_err(|e| Failure(format!("error: {e}")))?;
+    let pool = crate::common::worker_pool(args.jobs)?;
     let bar = ProgressBar::new(args.samples as u64);
     let tick = || bar.inc(1);
     // Every sample's |T| at every frequency is kept for the percentiles.

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::common::{fail, Failure};
+use crate::common::Failure;
 
 /// Arguments of `havoc reproduce`.
 #[derive(clap::Args, Debug)]
@@ -36,18 +36,9 @@ fn models_dir(args: &Args) -> PathBuf {
 
 /// Runs `havoc reproduce`.
 pub fn run(args: &Args, out: &mut dyn Write, _err: &mut dyn Write) -> Result<(), Failure> {
-    if args.jobs == Some(0) {
-        return fail("--jobs 0: at least one worker is needed");
-    }
     let dir = models_dir(args);
     let start = std::time::Instant::now();
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(j) = args.jobs {
-        builder = builder.num_threads(j);
-    }
-    let pool = builder
-        .build()
-        .map_err(|e| Failure(format!("error: cannot start the workers: {e}")))?;
+    let pool = crate::common::worker_pool(args.jobs)?;
     // Drawn only on a terminal: indicatif hides itself when stderr is not one.
     let bar = ProgressBar::new(0);
     bar.set_style(
