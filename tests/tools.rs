@@ -819,3 +819,26 @@ fn explore_counts_designs_it_cannot_solve() {
     );
     assert_eq!(doc["best"].as_array().unwrap().len(), 2);
 }
+
+/// Monte Carlo of a model that declares no output is refused with a message
+/// (a band RMS alone once hit a zero-sized chunk and panicked).
+#[test]
+fn montecarlo_of_a_model_without_outputs_is_refused() {
+    let file = havoc_tests::scratch_file(
+        "mc-no-outputs",
+        "noout.havoc",
+        "model t { param k: stiffness = 5e3 N/m; input base: x; mass m1 = 1 kg; link s: base -- m1 { k = k, c = 10 N*s/m } }",
+    );
+    for grid in [["--rms", "1:10"], ["--at", "5"]] {
+        let run = havoc(&[
+            "montecarlo",
+            file.to_str().unwrap(),
+            "--vary",
+            "k=normal:5e3N/m:10%",
+            grid[0],
+            grid[1],
+        ]);
+        assert_eq!(run.code, 2, "{grid:?}: {}", run.stdout);
+        assert!(run.stderr.contains("declares no output"), "{}", run.stderr);
+    }
+}

@@ -215,6 +215,9 @@ pub fn run(
         return Err("a Monte Carlo needs at least one sample".into());
     }
     let n_out = eqs.outputs.len();
+    if n_out == 0 {
+        return Err("the model declares no output, so there are no bands to draw".into());
+    }
     let rms_freqs = match rms_band {
         Some((a, b, step)) => Some(Grid::with_step(a, b, step)?.freqs()),
         None => None,
