@@ -300,6 +300,16 @@ impl Model {
         self.params.iter().map(|p| p.name.clone()).collect()
     }
 
+    /// The output names joined by commas for a message, or "none (the
+    /// model declares no output)".
+    pub fn output_list(&self) -> String {
+        if self.outputs.is_empty() {
+            return "none (the model declares no output)".into();
+        }
+        let names: Vec<&str> = self.outputs.iter().map(|o| o.name.as_str()).collect();
+        names.join(", ")
+    }
+
     /// The DOF names in order.
     pub fn dof_names(&self) -> Vec<String> {
         self.dofs.iter().map(|d| d.name.clone()).collect()

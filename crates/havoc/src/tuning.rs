@@ -69,10 +69,9 @@ pub fn parse_objective(text: &str, model: &Model) -> Result<Objective, String> {
         .iter()
         .position(|o| o.name == *output)
         .ok_or_else(|| {
-            let names: Vec<&str> = model.outputs.iter().map(|o| o.name.as_str()).collect();
             format!(
                 "--objective {text}: no output `{output}`; the outputs are {}",
-                names.join(", ")
+                model.output_list()
             )
         })?;
     let num = |s: &str| {

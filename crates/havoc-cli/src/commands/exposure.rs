@@ -71,10 +71,9 @@ fn output_index(model: &havoc_model::Model, name: &str) -> Result<usize, Failure
         .iter()
         .position(|x| x.name == name)
         .ok_or_else(|| {
-            let names: Vec<&str> = model.outputs.iter().map(|x| x.name.as_str()).collect();
             Failure(format!(
                 "error: --at-output {name}: the model has no such output; its outputs are {}",
-                names.join(", ")
+                model.output_list()
             ))
         })
 }

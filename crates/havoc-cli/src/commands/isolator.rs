@@ -72,12 +72,11 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
             .iter()
             .position(|o| o.name == args.at_output)
             .ok_or_else(|| {
-                let names: Vec<&str> = m.outputs.iter().map(|o| o.name.as_str()).collect();
                 Failure(format!(
                     "error: --at-output {}: model `{}` has no such output; its outputs are {}",
                     args.at_output,
                     m.name,
-                    names.join(", ")
+                    m.output_list()
                 ))
             })
     };

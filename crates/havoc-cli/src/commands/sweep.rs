@@ -146,7 +146,7 @@ fn columns(args: &Args, names: &[&str], dofs: &[String]) -> Result<Vec<(String, 
             (None, _, None) => {
                 return fail(format!(
                     "--outputs: the model has no output `{part}`, nor a DOF of that name; its outputs are: {} (and impedance, apparent_mass), its DOFs: {}",
-                    names.join(", "),
+                    if names.is_empty() { "none".to_string() } else { names.join(", ") },
                     dofs.join(", ")
                 ))
             }
