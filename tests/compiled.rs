@@ -339,22 +339,18 @@ fn inline_models_compile_too() {
     assert!((t - want).norm() < 1e-13 * want.norm());
 }
 
+/// The zero-pivot fixture's (x1, x2) at ω, from the closed form of its 2×2
+/// solve: det = (2 − 2ω²)(1 − ω²/2) − 1.
+fn zero_pivot_exact(w: f64) -> (f64, f64) {
+    let (z11, z22) = (2.0 - 2.0 * w * w, 1.0 - 0.5 * w * w);
+    let det = z11 * z22 - 1.0;
+    (z22 / det, 1.0 / det)
+}
+
 #[test]
 fn batched_lanes_with_an_unsafe_pivot_take_the_pivoting_path() {
-    // x1 is eliminated first (both DOFs have degree 1; ties go by index) and its
-    // pivot k1 + k2 − ω² m1 is exactly zero at ω = 1 rad/s, though Z is regular:
-    // Z = [[0, −1], [−1, 0.5]], b = [1, 0], so x1 = −0.5, x2 = −1.
-    havoc_macros::model! {
-        model zero_pivot {
-            input base: x;
-            mass x1 = 2 kg;
-            mass x2 = 0.5 kg;
-            link lower: base -- x1 { k = 1 N/m }
-            link upper: x1 -- x2 { k = 1 N/m }
-            output T1 = x1 / base;
-            output T2 = x2 / base;
-        }
-    }
+    // Z = [[0, −1], [−1, 0.5]] at ω = 1 rad/s, b = [1, 0], so x1 = −0.5, x2 = −1.
+    havoc_macros::model!("fixtures/zero_pivot.havoc");
     let prepared = zero_pivot::Prepared::new(&zero_pivot::Params::default());
     let omegas = [0.5, 1.0, 1.5, 0.25, 2.0, 3.0, 1.0, 0.75, 1.25, 1.0, 4.0];
     let mut out = [zero_pivot::Outputs::default(); 11];
@@ -367,10 +363,7 @@ fn batched_lanes_with_an_unsafe_pivot_take_the_pivoting_path() {
     }));
     for (out, instruction_set) in runs {
         for (&w, o) in omegas.iter().zip(&out) {
-            // Closed form of the 2×2 solve: det = (2 − 2ω²)(1 − ω²/2) − 1.
-            let (z11, z22) = (2.0 - 2.0 * w * w, 1.0 - 0.5 * w * w);
-            let det = z11 * z22 - 1.0;
-            let (x1, x2) = (z22 / det, 1.0 / det);
+            let (x1, x2) = zero_pivot_exact(w);
             assert!(
                 (o.T1 - Complex64::new(x1, 0.0)).norm() < 1e-14,
                 "{instruction_set} ω={w}: {}",
@@ -500,17 +493,7 @@ fn the_batched_interpreter_agrees_with_the_scalar_one() {
 /// scalar path: the zero-pivot chain of the compiled test, interpreted.
 #[test]
 fn the_batched_interpreter_pivots_where_a_lane_needs_it() {
-    let model = havoc_tests::load_text(
-        "model zero_pivot {
-            input base: x;
-            mass x1 = 2 kg;
-            mass x2 = 0.5 kg;
-            link lower: base -- x1 { k = 1 N/m }
-            link upper: x1 -- x2 { k = 1 N/m }
-            output T1 = x1 / base;
-            output T2 = x2 / base;
-        }",
-    );
+    let model = load(&havoc_tests::root().join("tests/fixtures/zero_pivot.havoc"));
     let eqs = havoc_model::derive(&model);
     let mut solver = Solver::new(&eqs, &model.defaults());
     let omegas = [0.5, 1.0, 1.5, 0.25, 2.0, 3.0, 1.0, 0.75, 1.25, 1.0, 4.0];
@@ -523,14 +506,13 @@ fn the_batched_interpreter_pivots_where_a_lane_needs_it() {
         "the three lanes at ω = 1 rad/s"
     );
     for (i, &w) in omegas.iter().enumerate() {
-        let (z11, z22) = (2.0 - 2.0 * w * w, 1.0 - 0.5 * w * w);
-        let det = z11 * z22 - 1.0;
+        let (x1, x2) = zero_pivot_exact(w);
         assert!(
-            (out[2 * i] - Complex64::new(z22 / det, 0.0)).norm() < 1e-14,
+            (out[2 * i] - Complex64::new(x1, 0.0)).norm() < 1e-14,
             "ω={w}"
         );
         assert!(
-            (out[2 * i + 1] - Complex64::new(1.0 / det, 0.0)).norm() < 1e-14,
+            (out[2 * i + 1] - Complex64::new(x2, 0.0)).norm() < 1e-14,
             "ω={w}"
         );
     }
