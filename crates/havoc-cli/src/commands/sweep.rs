@@ -156,6 +156,22 @@ fn columns(args: &Args, names: &[&str], dofs: &[String]) -> Result<Vec<(String, 
     Ok(cols)
 }
 
+/// The scalar response at `f` Hz (DOFs and the input force), solved once
+/// per frequency for the columns that need it.
+fn solved<'a>(
+    slot: &'a mut Option<havoc::Response>,
+    solver: &mut Solver,
+    f: f64,
+) -> Result<&'a havoc::Response, Failure> {
+    let response = match slot.take() {
+        Some(r) => r,
+        None => solver
+            .response(2.0 * std::f64::consts::PI * f)
+            .map_err(|e| Failure(format!("error: at {f} Hz: {e}")))?,
+    };
+    Ok(slot.insert(response))
+}
+
 fn phase_deg(z: Complex64) -> f64 {
     z.arg().to_degrees()
 }
@@ -201,11 +217,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         if kappa > worst.0 {
             worst = (kappa, f);
         }
-        let mut response = || {
-            solver
-                .response(omega)
-                .map_err(|e| Failure(format!("error: at {f} Hz: {e}")))
-        };
+        let mut scalar = None;
         let mut row = Vec::with_capacity(cols.len());
         for (name, c) in &cols {
             let v = match c {
@@ -215,9 +227,9 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                         "{name} is not defined at 0 Hz (the input does not move at zero frequency)"
                     ))
                 }
-                Column::Dof(d) => response()?.dofs[*d],
-                Column::Impedance => response()?.impedance(omega),
-                Column::ApparentMass => response()?.apparent_mass(omega),
+                Column::Dof(d) => solved(&mut scalar, &mut solver, f)?.dofs[*d],
+                Column::Impedance => solved(&mut scalar, &mut solver, f)?.impedance(omega),
+                Column::ApparentMass => solved(&mut scalar, &mut solver, f)?.apparent_mass(omega),
             };
             row.push(v);
         }
