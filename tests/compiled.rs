@@ -6,7 +6,7 @@ use havoc::Solver;
 use havoc_core::{Complex64, FrequencyResponse};
 use havoc_tests::{load, model_path};
 
-mod compiled {
+mod generated {
     havoc_macros::model!("../models/hand8.havoc");
     havoc_macros::model!("../models/hand8_isolator.havoc");
     havoc_macros::model!("../models/hand8_isolator_dva.havoc");
@@ -86,16 +86,16 @@ macro_rules! compiled_model {
     ($tag:ident, $module:ident) => {
         struct $tag;
         impl Compiled for $tag {
-            type Params = compiled::$module::Params;
-            type Prepared = compiled::$module::Prepared;
+            type Params = generated::$module::Params;
+            type Prepared = generated::$module::Prepared;
             fn set(p: &mut Self::Params, name: &str, v: f64) -> bool {
                 p.set(name, v)
             }
             fn prepare(p: &Self::Params) -> Self::Prepared {
-                compiled::$module::Prepared::new(p)
+                generated::$module::Prepared::new(p)
             }
             fn batched(p: &Self::Prepared, omegas: &[f64]) -> Vec<Batched> {
-                use compiled::$module as m;
+                use generated::$module as m;
                 let collect = |outs: Vec<m::Outputs>, dofs: Vec<[Complex64; m::N_DOFS]>| {
                     let outputs = outs
                         .iter()
@@ -259,13 +259,13 @@ fn compiled_scalar_batched_and_interpreted_agree_on_generated_fixtures() {
 fn compiled_matrices_equal_the_derivation() {
     let model = load(&model_path("hand8_isolator_dva"));
     let eqs = havoc_model::derive(&model);
-    let p = compiled::hand8_isolator_dva::Params {
+    let p = generated::hand8_isolator_dva::Params {
         beta: 135f64.to_radians(),
         ..Default::default()
     };
     let mut values = model.defaults();
     values[model.param_index("beta").unwrap()] = p.beta;
-    let m = compiled::hand8_isolator_dva::matrices(&p);
+    let m = generated::hand8_isolator_dva::matrices(&p);
     let num = eqs.evaluate(&values);
     let n = num.n;
     for i in 0..n {
@@ -285,10 +285,10 @@ fn compiled_matrices_equal_the_derivation() {
         assert_eq!(m.cb[i], num.cb[i]);
     }
     assert_eq!(
-        compiled::hand8_isolator_dva::DOF_NAMES,
+        generated::hand8_isolator_dva::DOF_NAMES,
         ["xq", "xr", "xf", "xw", "xa", "ux", "uy", "th", "n1", "n2", "xi"]
     );
-    assert_eq!(compiled::hand8_isolator_dva::N_DOFS, 11);
+    assert_eq!(generated::hand8_isolator_dva::N_DOFS, 11);
 }
 
 #[test]
@@ -298,11 +298,11 @@ fn the_generated_plan_is_stable_over_0_01_hz_to_20_khz_at_random_parameters() {
     let mut rng = Rng(42);
     for _ in 0..20 {
         let values = random_values(&model, &mut rng);
-        let mut params = compiled::hand8_isolator_dva::Params::default();
+        let mut params = generated::hand8_isolator_dva::Params::default();
         for (p, v) in model.params.iter().zip(&values) {
             params.set(&p.name, *v);
         }
-        let prepared = compiled::hand8_isolator_dva::Prepared::new(&params);
+        let prepared = generated::hand8_isolator_dva::Prepared::new(&params);
         for f in log_grid(0.01, 20_000.0, 400) {
             let w = 2.0 * std::f64::consts::PI * f;
             let x = prepared.try_response(w).unwrap();
@@ -391,7 +391,7 @@ fn the_flop_count_is_the_kernels_arithmetic() {
     // right-hand side iω cb 1; y ×= r 6; output x / handle 0 (a unit
     // coefficient is not multiplied); input force kbb + iω cbb 1,
     // − (kb + iω cb)·x 1 + 8.
-    assert_eq!(compiled::sdof::FLOPS_PER_POINT, 31);
+    assert_eq!(generated::sdof::FLOPS_PER_POINT, 31);
 }
 
 /// `havoc::model!` is the same compiler reached through the std crate, its
@@ -402,7 +402,7 @@ fn the_macro_through_havoc_generates_the_same_solver() {
     mod via_havoc {
         havoc::model!("../models/hand8_isolator_dva.havoc");
     }
-    use compiled::hand8_isolator_dva as direct;
+    use generated::hand8_isolator_dva as direct;
     use via_havoc::hand8_isolator_dva as through;
     let (mut a, mut b) = (direct::Params::default(), through::Params::default());
     a.beta = 120f64.to_radians();

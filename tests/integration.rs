@@ -1,0 +1,19 @@
+//! The workspace's end-to-end and differential tests, one module per subject, linked
+//! into one test binary (`cargo test -p havoc-tests --test integration MODULE::`).
+
+mod absorber;
+mod assembly;
+mod cli;
+mod closed_forms;
+mod codegen_file;
+mod compiled;
+mod hardening;
+mod malformed;
+mod modal;
+mod properties;
+mod rebuild;
+mod reference_values;
+mod reproduce;
+mod robustness;
+mod timedomain;
+mod tools;
