@@ -7,6 +7,7 @@ mod cli;
 mod closed_forms;
 mod codegen_file;
 mod compiled;
+mod energies;
 mod hardening;
 mod malformed;
 mod modal;
