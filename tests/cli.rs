@@ -101,6 +101,11 @@ fn bad_settings_fail_with_one_clear_line_and_exit_2() {
         ),
         ("beta=90", "needs a unit"),
         ("Kw=5 kg", "has the wrong unit"),
+        // A unit binds to its number: pi/2 rad is pi / (2 rad).
+        (
+            "beta=pi/2 rad",
+            "expected an angle (deg), found a value of dimension 1/rad",
+        ),
         ("Kwx=5 N/m", "has no parameter `Kwx`; did you mean `Kw`?"),
         ("Kw=-5 N/m", "a stiffness cannot be negative"),
         ("Kw=inf", "`inf`"),

@@ -68,6 +68,10 @@ fn each_bad_input_is_one_line_and_exit_2() {
         &["sweep", m, "--freq", "1:10", "--step", "0"],
         "step must be a positive",
     );
+    one_line_error(
+        &["sweep", m, "--freq", "1:10", "--step", "-0.5e-3"],
+        "step must be a positive number of Hz, not -0.0005",
+    );
     one_line_error(&["sweep", m, "--freq", "-1:10"], "must not be negative");
     one_line_error(&["sweep", m, "--at", "1,,2"], "empty entry");
     one_line_error(&["sweep", m, "--at", "nan"], "not a finite number");

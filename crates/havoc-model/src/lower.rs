@@ -55,7 +55,7 @@ fn describe(dim: Dim) -> String {
             };
             format!("{article} {name} ({})", k.display_unit)
         }
-        None => format!("of dimension {dim}"),
+        None => format!("a value of dimension {dim}"),
     }
 }
 

@@ -34,7 +34,7 @@ pub struct Args {
     #[arg(long, requires = "freq", conflicts_with = "step")]
     points: Option<usize>,
     /// Spacing of a uniform range in Hz.
-    #[arg(long, requires = "freq", value_name = "HZ")]
+    #[arg(long, requires = "freq", value_name = "HZ", allow_hyphen_values = true)]
     step: Option<f64>,
     /// Space the range logarithmically.
     #[arg(long, requires = "freq", conflicts_with = "step")]
