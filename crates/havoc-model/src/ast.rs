@@ -286,6 +286,8 @@ pub enum ValueExpr {
     Binary(BinOp, Box<Value>, Box<Value>),
     /// `f(a)`
     Call(Name, Box<Value>),
+    /// `a^n`: an integer power of a parameter, a call or a parenthesised value.
+    Power(Box<Value>, i8),
 }
 
 /// A unit as written: symbols with integer powers, multiplied or divided.

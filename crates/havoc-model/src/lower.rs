@@ -235,6 +235,19 @@ impl Lowerer<'_> {
                 };
                 Ok((Expr::call(func, e), dim))
             }
+            ValueExpr::Power(base, power) => {
+                let (e, d) = self.lower(base)?;
+                // Repeated products keep the expression language (and so the derivatives,
+                // the tape and the generated code) free of a power function.
+                let magnitude =
+                    (1..power.unsigned_abs()).fold(e.clone(), |acc, _| Expr::mul(acc, e.clone()));
+                let expr = match power.signum() {
+                    0 => Expr::ONE,
+                    1 => magnitude,
+                    _ => Expr::div(Expr::ONE, magnitude),
+                };
+                Ok((expr, d.powi(*power)))
+            }
         }
     }
 }
@@ -246,6 +259,6 @@ fn contains_unit_or_param(v: &Value) -> bool {
         ValueExpr::Ident(n) => n.text != "pi",
         ValueExpr::Neg(a) => contains_unit_or_param(a),
         ValueExpr::Binary(_, a, b) => contains_unit_or_param(a) || contains_unit_or_param(b),
-        ValueExpr::Call(_, a) => contains_unit_or_param(a),
+        ValueExpr::Call(_, a) | ValueExpr::Power(a, _) => contains_unit_or_param(a),
     }
 }

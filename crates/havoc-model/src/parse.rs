@@ -113,13 +113,21 @@ fn parse_value_all(input: ParseStream) -> syn::Result<Value> {
     Ok(v)
 }
 
+/// Whether syn placed an error at the call site, as it does at the end of the input: no token
+/// starts and ends where the call site does (at run time an empty span before line 1's first
+/// character; in a macro the whole invocation).
+fn is_call_site(span: Span) -> bool {
+    let call_site = Span::call_site();
+    span.start() == call_site.start() && span.end() == call_site.end()
+}
+
 /// Converts a syn error to diagnostics; end-of-input errors, which syn places
 /// at the call site, are moved to the last token of the statement.
 fn from_syn(e: syn::Error, last: Span) -> Vec<Diagnostic> {
     e.into_iter()
         .map(|err| {
             let span = err.span();
-            let span = if span.start().line == 0 { last } else { span };
+            let span = if is_call_site(span) { last } else { span };
             let mut msg = err.to_string();
             if msg.starts_with("unexpected end of input") {
                 msg = format!("{msg} (the statement ends too early)");
@@ -455,7 +463,7 @@ fn parse_body(input: ParseStream, kw: Span) -> syn::Result<BodyDecl> {
         match parse_body_prop.parse2(chunk.tokens) {
             Ok(p) => props.push(p),
             Err(e) => {
-                let e = if e.span().start().line == 0 {
+                let e = if is_call_site(e.span()) {
                     syn::Error::new(last, e.to_string())
                 } else {
                     e
@@ -803,7 +811,54 @@ fn parse_unary(input: ParseStream) -> syn::Result<Value> {
         input.parse::<Token![+]>()?;
         return parse_unary(input);
     }
-    parse_primary(input)
+    let base = parse_primary(input)?;
+    // `^` binds tighter than a sign: -L^2 is -(L^2).
+    if !input.peek(Token![^]) {
+        return Ok(base);
+    }
+    let (power, end) = parse_value_power(input)?;
+    let span = base.span.to(end);
+    Ok(Value {
+        expr: ValueExpr::Power(Box::new(base), power),
+        span,
+    })
+}
+
+/// The largest integer power a value may be raised to (`L^2`, `f^-1`).
+const MAX_VALUE_POWER: i8 = 8;
+
+/// Parses `^N` or `^-N` after a value; returns the power and where it ends.
+fn parse_value_power(input: ParseStream) -> syn::Result<(i8, SrcSpan)> {
+    input.parse::<Token![^]>()?;
+    let negative = input.peek(Token![-]);
+    if negative {
+        input.parse::<Token![-]>()?;
+    }
+    let lit: LitInt = input.parse().map_err(|e| {
+        syn::Error::new(
+            e.span(),
+            "expected an integer power after `^`, as in `L^2` (a root is `sqrt(...)`)",
+        )
+    })?;
+    let too_large = || {
+        syn::Error::new(
+            lit.span(),
+            format!(
+                "a value's power must be an integer from -{MAX_VALUE_POWER} to {MAX_VALUE_POWER}"
+            ),
+        )
+    };
+    if !lit.suffix().is_empty() {
+        return Err(syn::Error::new(
+            lit.span(),
+            "a power has no unit: write the unit inside parentheses, as in `(2 m)^2`",
+        ));
+    }
+    let p: i8 = lit.base10_parse().map_err(|_| too_large())?;
+    if p > MAX_VALUE_POWER {
+        return Err(too_large());
+    }
+    Ok((if negative { -p } else { p }, SrcSpan::single(lit.span())))
 }
 
 fn parse_primary(input: ParseStream) -> syn::Result<Value> {

@@ -1,0 +1,66 @@
+//! Values as written in the language: integer powers against the products they stand for,
+//! and their precedence against signs and units.
+
+use havoc_tests::load_text;
+
+/// A one-body model whose inertia, stiffness and damping are the given values.
+fn model(inertia: &str, stiffness: &str, damping: &str) -> String {
+    format!(
+        "model powers {{
+    param L: length = 30 cm;
+    param f: frequency = 12 Hz;
+    param k0: stiffness = 4 N/mm;
+    input base: x;
+    body arm {{ mass = 1.5 kg; inertia = {inertia}; axis = 30 deg; point p = L/2; }}
+    link l: base -- arm.p along x {{ k = {stiffness}, c = {damping} }}
+    torsion t: arm -- ground {{ k = 2 N*m/rad, c = 0.1 N*m*s/rad }}
+    output T = arm.p.x / base;
+}}"
+    )
+}
+
+fn matrices(text: &str) -> havoc_model::Evaluated {
+    let m = load_text(text);
+    havoc_model::derive(&m).evaluate(&m.defaults())
+}
+
+#[test]
+fn integer_powers_equal_repeated_products() {
+    let powers = matrices(&model(
+        "1.5 kg * L^2 / 12",
+        "k0 * (f / 10 Hz)^3",
+        "k0 * (2 * pi * f)^-1",
+    ));
+    let products = matrices(&model(
+        "1.5 kg * L * L / 12",
+        "k0 * (f / 10 Hz) * (f / 10 Hz) * (f / 10 Hz)",
+        "k0 / (2 * pi * f)",
+    ));
+    assert_eq!(powers.m, products.m);
+    assert_eq!(powers.k, products.k);
+    assert_eq!(powers.c, products.c);
+    // And the numbers themselves: I = m L²/12, k = k0 (f/10 Hz)³.
+    let n = powers.n;
+    assert!((powers.m[n * n - 1] - 1.5 * 0.3 * 0.3 / 12.0).abs() < 1e-15);
+    let want_k = 4000.0 * 1.2f64.powi(3);
+    assert!((powers.kb.iter().map(|v| v.abs()).fold(0.0, f64::max) - want_k).abs() < 1e-9);
+}
+
+#[test]
+fn a_power_binds_tighter_than_a_sign_and_a_unit_to_its_number() {
+    // -L^2 is -(L^2), so this inertia is negative and rejected, whatever the sign's place.
+    for inertia in ["-L^2 * 1 kg", "-(L^2) * 1 kg"] {
+        let mut loader = havoc_model::Loader::new();
+        let file = loader.load_str("p.havoc", &model(inertia, "k0", "1 N*s/m"), None);
+        let name = loader.main_model(file).unwrap().to_string();
+        let errors = loader.build(&name).unwrap_err();
+        let text = loader.sources.render_all(&errors);
+        assert!(
+            text.contains("the inertia of body `arm` is -0.09 (SI)"),
+            "{text}"
+        );
+    }
+    // (L)^2 with a unit power after a number: 1 kg*m^2 is the unit, (L/1 m)^2 a pure number.
+    let m = matrices(&model("1 kg*m^2 * (L / 1 m)^2", "k0", "1 N*s/m"));
+    assert!((m.m[m.n * m.n - 1] - 0.09).abs() < 1e-15);
+}
