@@ -599,7 +599,11 @@ impl Checker {
                             }
                             *slot = Some(e);
                         }
-                        Err(d) => self.errors.push(d.in_file(file)),
+                        Err(d) => {
+                            self.errors.push(d.in_file(file));
+                            // Given, if wrongly: no second error saying it is missing.
+                            *slot = Some(Expr::ZERO);
+                        }
                     }
                 }
                 BodyProp::Point {
