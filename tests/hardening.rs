@@ -165,6 +165,24 @@ fn each_bad_input_is_one_line_and_exit_2() {
         ],
         "standard deviation",
     );
+    for (flag, names) in [
+        ("--samples", "--samples 0: at least one sample"),
+        ("--jobs", "--jobs 0: at least one worker"),
+    ] {
+        one_line_error(
+            &[
+                "montecarlo",
+                m,
+                "--vary",
+                "Kw=normal:5e3N/m:10%",
+                "--at",
+                "10",
+                flag,
+                "0",
+            ],
+            names,
+        );
+    }
     one_line_error(
         &["exposure", "--task", "5:20h", "--task", "3:5h"],
         "more than a day",

@@ -148,9 +148,10 @@ fn parse_vary(model: &havoc_model::Model, spec: &str) -> Result<Varied, Failure>
 
 /// Runs `havoc montecarlo`.
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
-    if args.samples == 0 || args.jobs == Some(0) {
-        return fail("--samples and --jobs must be at least 1");
+    if args.samples == 0 {
+        return fail("--samples 0: at least one sample is needed");
     }
+    let pool = crate::common::worker_pool(args.jobs)?;
     let l = load(&args.model, err)?;
     crate::common::warn_if_unstable(&l, err);
     let varied: Vec<Varied> = args
@@ -205,7 +206,6 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         havoc::sweep::check_points((b - a) / step + 1.0)
             .map_err(|e| Failure(format!("error: --rms {spec}: {e}")))?;
     }
-    let pool = crate::common::worker_pool(args.jobs)?;
     let bar = ProgressBar::new(args.samples as u64);
     let tick = || bar.inc(1);
     // Every sample's |T| at every frequency is kept for the percentiles.
