@@ -1,4 +1,5 @@
 //! The project's tasks, as a library so that tests can run them in-process.
+#![warn(missing_docs)]
 
 use std::path::Path;
 

@@ -1,6 +1,7 @@
 //! The benchmark grid and the methods compared on it (hand8_isolator_dva,
 //! beta = 135 deg, 1–500 Hz), shared by the criterion benches and `havoc-bench`;
 //! the full study sweep ([`study`]); the measured peak flop rate.
+#![warn(missing_docs)]
 
 pub mod study;
 

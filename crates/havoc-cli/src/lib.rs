@@ -3,6 +3,7 @@
 //! [`run`] is the whole program behind `main`, taking its output streams so
 //! tests can drive it in-process. Every user error ends with a message and
 //! exit code 2; success is 0.
+#![warn(missing_docs)]
 
 use std::io::Write;
 

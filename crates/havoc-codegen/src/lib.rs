@@ -7,6 +7,7 @@
 //! parameter set. [`expand`] is the whole of the `model!` macro; [`expand_file`]
 //! serves `cargo xtask codegen`, which formats the same tokens.
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 mod batched;
 mod emit;

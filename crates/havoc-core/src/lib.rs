@@ -7,6 +7,7 @@
 //! hand-arm frequency weighting, for in-tool exposure estimates.
 #![no_std]
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 pub mod dense;
 pub mod lanes;

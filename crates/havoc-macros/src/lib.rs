@@ -10,6 +10,7 @@
 //! ```
 //! The generated code needs `havoc-core` as a dependency of the using crate;
 //! `havoc::model!` (the same macro through the std toolkit) does not.
+#![warn(missing_docs)]
 
 use proc_macro::TokenStream;
 

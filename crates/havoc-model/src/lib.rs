@@ -25,6 +25,7 @@
 //! assert_eq!(num.kb, vec![1.0e4]);
 //! ```
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 // Diagnostics are the cold path and carry their text, help and related places.
 #![allow(clippy::result_large_err)]
 

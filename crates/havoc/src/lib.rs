@@ -5,6 +5,7 @@
 //! [`plan::Plan`]; [`sweep`] builds frequency grids, response tables and band
 //! RMS values on top of it.
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 mod batched;
 pub mod explore;

@@ -3,6 +3,7 @@
 //! spectrum, through the compiled `hand8_isolator_dva` model. No heap, no std.
 #![no_std]
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 havoc_macros::model!("../../models/hand8_isolator_dva.havoc");
 
