@@ -475,7 +475,7 @@ impl Checker {
                         a.span,
                     ),
                 );
-                return;
+                // Still declared (along x), so its uses do not add errors of their own.
             }
         }
         if self.declare(file, &i.name, Entity::Input) {

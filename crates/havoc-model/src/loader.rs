@@ -86,6 +86,26 @@ impl Loader {
             }
         }
         for m in parsed.models {
+            // A later file may shadow an imported model's name; one file may not repeat one.
+            let first = self
+                .models
+                .iter()
+                .find(|(f, x)| *f == file && x.name.text == m.name.text);
+            if let Some((_, first)) = first {
+                let mut d = Diagnostic::error(
+                    format!("model `{}` is declared twice in this file", m.name.text),
+                    m.name.span,
+                )
+                .with_label("declared again here")
+                .in_file(file);
+                d.related.push((
+                    Some(file),
+                    first.name.span,
+                    "first declared here".to_string(),
+                ));
+                self.diagnostics.push(d);
+                continue;
+            }
             self.models.push((file, m));
         }
     }
