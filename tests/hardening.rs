@@ -183,6 +183,19 @@ fn each_bad_input_is_one_line_and_exit_2() {
             names,
         );
     }
+    // A model without an input has nothing to sweep or to drive.
+    let no_input = tmp(
+        "no_input.havoc",
+        "model grounded {\n mass m = 1 kg;\n link l: ground -- m { k = 1e4 N/m, c = 1 N*s/m }\n}\n",
+    );
+    one_line_error(
+        &["sweep", &no_input, "--at", "10"],
+        "declares no input, so it has no response to sweep",
+    );
+    one_line_error(
+        &["simulate", &no_input, "--sine", "10:0.001:0.1"],
+        "declares no input, so there is no handle motion",
+    );
     one_line_error(
         &["exposure", "--task", "5:20h", "--task", "3:5h"],
         "more than a day",

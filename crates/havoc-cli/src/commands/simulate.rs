@@ -166,6 +166,12 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         }
     }
     let l = load(&args.model, err)?;
+    if l.model.input.is_none() {
+        return fail(format!(
+            "model `{}` declares no input, so there is no handle motion to drive it with",
+            l.model.name
+        ));
+    }
     let num = l.eqs.evaluate(&l.values);
     let ss = StateSpace::new(&num, &l.eqs.massless).map_err(|e| Failure(format!("error: {e}")))?;
     let mut rows: Vec<(f64, Vec<f64>)> = Vec::new();
