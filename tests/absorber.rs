@@ -194,13 +194,33 @@ fn tune_dva_writes_a_tuned_model_that_loads() {
         "rms:HTU:2:20",
         "-o",
         out.to_str().unwrap(),
+        "--format",
+        "json",
     ]);
     assert_eq!(run.code, 0, "{}", run.stderr);
+    let report: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
     let tuned = load(&out);
     let p = |m: &havoc_model::Model, n: &str| m.defaults()[m.param_index(n).unwrap()];
     let original = load(&path);
     assert_ne!(p(&tuned, "Ki"), p(&original, "Ki"));
     assert_eq!(p(&tuned, "Kw"), p(&original, "Kw"));
+    // The file holds the tuned values as reported, not rounded: it reproduces the result.
+    for (name, value) in report["tuned"].as_object().unwrap() {
+        let want = value.as_f64().unwrap();
+        let got = p(&tuned, name);
+        assert!(
+            (got - want).abs() <= 1e-15 * want.abs(),
+            "{name}: {got} vs {want}"
+        );
+    }
+    let objective = havoc::tuning::parse_objective("rms:HTU:2:20", &tuned).unwrap();
+    let after = havoc::tuning::measure(&havoc_model::derive(&tuned), &tuned.defaults(), &objective)
+        .unwrap();
+    let reported = report["after"].as_f64().unwrap();
+    assert!(
+        (after - reported).abs() <= 1e-12 * reported,
+        "{after} vs {reported}"
+    );
     // The tuned model is better on the objective than the bundled one.
     let rms = |m: &havoc_model::Model| {
         let eqs = havoc_model::derive(m);

@@ -197,7 +197,7 @@ fn write_tuned(
             return fail(format!("cannot locate the default of `{}`", p.name));
         };
         let value = format!(
-            "{:.6e} {}",
+            "{:e} {}",
             v / units::lookup(p.kind.display_unit).map_or(1.0, |u| u.factor),
             p.kind.display_unit
         );
