@@ -143,3 +143,40 @@ fn a_broken_declaration_is_reported_once_not_at_every_use() {
     }
     assert!(run.stderr.contains("`mm^2`"), "{}", run.stderr);
 }
+
+#[test]
+fn a_rejected_declaration_is_reported_once_not_at_every_use() {
+    // A reserved word as a mass's name, an input along y and a body inertia of the
+    // wrong unit: one error each, none at the statements that use them.
+    let text = "model rejected {
+    input h: y;
+    mass x = 1 kg;
+    body arm { mass = 1 kg; inertia = 2 kg; axis = 0 deg; point p = 0.1 m; }
+    link l: h -- x { k = 1e3 N/m, c = 1 N*s/m }
+    link w: x -- arm.p along x { k = 1e3 N/m, c = 1 N*s/m }
+    output T = x / h;
+    output Tarm = arm.x / h;
+}
+";
+    let path = havoc_tests::scratch_file("rejected", "rejected.havoc", text);
+    let p = path.to_str().unwrap();
+    let run = havoc(&["check", p]);
+    assert_eq!(run.code, 2);
+    let errors: Vec<&str> = run
+        .stderr
+        .lines()
+        .filter(|l| l.starts_with(&format!("{p}:")))
+        .collect();
+    let expected = [
+        ("2:14", "the input moves along `x`"),
+        ("3:10", "`x` is a reserved word"),
+        ("4:39", "the inertia of body `arm` has the wrong unit"),
+    ];
+    assert_eq!(errors.len(), expected.len(), "{}", run.stderr);
+    for ((pos, msg), line) in expected.iter().zip(&errors) {
+        assert!(
+            line.starts_with(&format!("{p}:{pos}: error: ")) && line.contains(msg),
+            "expected {pos} {msg}, got {line}"
+        );
+    }
+}

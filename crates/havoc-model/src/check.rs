@@ -151,11 +151,11 @@ pub fn check(lineage: &[(usize, &ast::ModelDecl)]) -> Result<Model, Vec<Diagnost
     // Statements that failed to parse were reported by the parser; what they
     // would have declared is missing here, so references to their names and
     // whole-model findings would only repeat those errors.
-    // Likewise for parameters whose declaration the checker rejected.
+    // Likewise for names whose declaration the checker rejected.
     let broken_names: Vec<String> = lineage
         .iter()
         .flat_map(|(_, d)| d.broken.names.iter().cloned())
-        .chain(cx.failed_params.iter().cloned())
+        .chain(cx.rejected_names.iter().cloned())
         .collect();
     cx.errors
         .retain(|d| !broken_names.iter().any(|n| is_unknown_name(d, n)));
@@ -228,9 +228,9 @@ struct Checker {
     body_points: Vec<Vec<(String, Loc)>>,
     checks: Vec<ValueCheck>,
     errors: Vec<Diagnostic>,
-    /// Parameters whose declaration was reported as wrong (unknown kind,
-    /// bad default): uses of them are not reported again as unknown.
-    failed_params: Vec<String>,
+    /// Names whose declaration was reported as wrong (a parameter's unknown kind
+    /// or bad default, a reserved word): uses of them are not reported again as unknown.
+    rejected_names: Vec<String>,
 }
 
 impl Checker {
@@ -255,6 +255,7 @@ impl Checker {
                     name.span,
                 ),
             );
+            self.rejected_names.push(name.text.clone());
             return false;
         }
         if let Some((prev, loc)) = self.names.get(&name.text) {
@@ -336,7 +337,7 @@ impl Checker {
                 ));
             }
             self.err(file, d);
-            self.failed_params.push(p.name.text.clone());
+            self.rejected_names.push(p.name.text.clone());
             return;
         };
         if !self.declare(file, &p.name, Entity::Param) {
@@ -386,7 +387,7 @@ impl Checker {
             _ => None,
         };
         let Some(default) = default else {
-            self.failed_params.push(p.name.text.clone());
+            self.rejected_names.push(p.name.text.clone());
             return;
         };
         if kind.non_negative() && default < 0.0 {
@@ -401,7 +402,7 @@ impl Checker {
                     p.default.span,
                 ),
             );
-            self.failed_params.push(p.name.text.clone());
+            self.rejected_names.push(p.name.text.clone());
             return;
         }
         self.params.push(Param {
