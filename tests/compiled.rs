@@ -4,7 +4,7 @@
 
 use havoc::Solver;
 use havoc_core::{Complex64, FrequencyResponse};
-use havoc_tests::{load, model_path};
+use havoc_tests::{load, model_path, SplitMix as Rng};
 
 mod generated {
     havoc_macros::model!("../models/hand8.havoc");
@@ -20,28 +20,15 @@ mod generated {
     havoc_macros::model!("fixtures/bodies.havoc");
 }
 
-/// splitmix64: a seeded, dependency-free generator for parameter sets.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// A random parameter set: inside a declared range, else within ×0.5..×2 of the default.
 fn random_values(model: &havoc_model::Model, rng: &mut Rng) -> Vec<f64> {
     model
         .params
         .iter()
         .map(|p| match p.range {
-            Some((lo, hi)) => lo + (hi - lo) * rng.next(),
+            Some((lo, hi)) => lo + (hi - lo) * rng.unit(),
             None if p.default == 0.0 => 0.0,
-            None => p.default * 2f64.powf(2.0 * rng.next() - 1.0),
+            None => p.default * 2f64.powf(2.0 * rng.unit() - 1.0),
         })
         .collect()
 }

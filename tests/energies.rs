@@ -4,24 +4,21 @@
 //! input's own stiffness and damping and the output rows equal finite differences of the
 //! exact energies, written here from the planar kinematics r = r_c + R(θ0 + θ) p alone.
 
-use havoc_tests::load_text;
+use havoc_tests::{load_text, SplitMix as Rng};
 
-/// splitmix64: a seeded, dependency-free generator for the models.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
+/// Draws for the random models.
+trait Draw {
     /// Uniform in [lo, hi), rounded to 4 significant digits so the text is short.
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64;
+    /// Uniform in 0..n.
+    fn below(&mut self, n: usize) -> usize;
+    /// True with probability p.
+    fn chance(&mut self, p: f64) -> bool;
+}
+
+impl Draw for Rng {
     fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        let u = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        let x = lo + (hi - lo) * u;
+        let x = lo + (hi - lo) * self.unit();
         if x == 0.0 {
             return 0.0;
         }

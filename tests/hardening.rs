@@ -165,24 +165,23 @@ fn each_bad_input_is_one_line_and_exit_2() {
         ],
         "standard deviation",
     );
-    for (flag, names) in [
-        ("--samples", "--samples 0: at least one sample"),
-        ("--jobs", "--jobs 0: at least one worker"),
-    ] {
-        one_line_error(
-            &[
-                "montecarlo",
-                m,
-                "--vary",
-                "Kw=normal:5e3N/m:10%",
-                "--at",
-                "10",
-                flag,
-                "0",
-            ],
-            names,
-        );
-    }
+    // A campaign of no samples, no workers or too many values to hold.
+    let campaign = |flag: &str, value: &str, names: &str| {
+        let args = [
+            "montecarlo",
+            m,
+            "--vary",
+            "Kw=normal:5e3N/m:10%",
+            "--at",
+            "10",
+            flag,
+            value,
+        ];
+        one_line_error(&args, names);
+    };
+    campaign("--samples", "0", "--samples 0: at least one sample");
+    campaign("--jobs", "0", "--jobs 0: at least one worker");
+    campaign("--samples", "100000000", "would keep 5.00e8 values");
     // A model without an input has nothing to sweep or to drive.
     let no_input = tmp(
         "no_input.havoc",
@@ -208,19 +207,6 @@ fn each_bad_input_is_one_line_and_exit_2() {
     one_line_error(
         &["sweep", sdof, "--freq", "1:10", "--points", "1000000000"],
         "a grid may have at most 50000000",
-    );
-    one_line_error(
-        &[
-            "montecarlo",
-            m,
-            "--vary",
-            "Kw=normal:5e3N/m:10%",
-            "--at",
-            "10",
-            "--samples",
-            "100000000",
-        ],
-        "would keep 5.00e8 values",
     );
     one_line_error(
         &["simulate", sdof, "--sine", "10:0.001:1e300"],

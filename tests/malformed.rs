@@ -119,7 +119,23 @@ fn a_broken_declaration_is_reported_once_not_at_every_use() {
     output Tz = zz / h;
 }
 ";
-    let path = havoc_tests::scratch_file("cascade", "cascade.havoc", text);
+    let stderr = check_reports_exactly(
+        "cascade",
+        text,
+        &[
+            ("2:32", "`mm2` is not a number"),
+            ("4:16", "unknown unit `kgg`"),
+            ("5:37", "unknown unit `kgx`"),
+            ("10:17", "unknown DOF `zz`"),
+        ],
+    );
+    assert!(stderr.contains("`mm^2`"), "{stderr}");
+}
+
+/// Runs `havoc check` on `text` and asserts it reports exactly these errors, in order, each at
+/// its line:col; returns the standard error.
+fn check_reports_exactly(tag: &str, text: &str, expected: &[(&str, &str)]) -> String {
+    let path = havoc_tests::scratch_file(tag, &format!("{tag}.havoc"), text);
     let p = path.to_str().unwrap();
     let run = havoc(&["check", p]);
     assert_eq!(run.code, 2);
@@ -128,12 +144,6 @@ fn a_broken_declaration_is_reported_once_not_at_every_use() {
         .lines()
         .filter(|l| l.starts_with(&format!("{p}:")))
         .collect();
-    let expected = [
-        ("2:32", "`mm2` is not a number"),
-        ("4:16", "unknown unit `kgg`"),
-        ("5:37", "unknown unit `kgx`"),
-        ("10:17", "unknown DOF `zz`"),
-    ];
     assert_eq!(errors.len(), expected.len(), "{}", run.stderr);
     for ((pos, msg), line) in expected.iter().zip(&errors) {
         assert!(
@@ -141,7 +151,7 @@ fn a_broken_declaration_is_reported_once_not_at_every_use() {
             "expected {pos} {msg}, got {line}"
         );
     }
-    assert!(run.stderr.contains("`mm^2`"), "{}", run.stderr);
+    run.stderr
 }
 
 #[test]
@@ -158,25 +168,13 @@ fn a_rejected_declaration_is_reported_once_not_at_every_use() {
     output Tarm = arm.x / h;
 }
 ";
-    let path = havoc_tests::scratch_file("rejected", "rejected.havoc", text);
-    let p = path.to_str().unwrap();
-    let run = havoc(&["check", p]);
-    assert_eq!(run.code, 2);
-    let errors: Vec<&str> = run
-        .stderr
-        .lines()
-        .filter(|l| l.starts_with(&format!("{p}:")))
-        .collect();
-    let expected = [
-        ("2:14", "the input moves along `x`"),
-        ("3:10", "`x` is a reserved word"),
-        ("4:39", "the inertia of body `arm` has the wrong unit"),
-    ];
-    assert_eq!(errors.len(), expected.len(), "{}", run.stderr);
-    for ((pos, msg), line) in expected.iter().zip(&errors) {
-        assert!(
-            line.starts_with(&format!("{p}:{pos}: error: ")) && line.contains(msg),
-            "expected {pos} {msg}, got {line}"
-        );
-    }
+    check_reports_exactly(
+        "rejected",
+        text,
+        &[
+            ("2:14", "the input moves along `x`"),
+            ("3:10", "`x` is a reserved word"),
+            ("4:39", "the inertia of body `arm` has the wrong unit"),
+        ],
+    );
 }

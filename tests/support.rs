@@ -200,3 +200,22 @@ pub fn reproduces(got: f64, text: &str) -> bool {
     let rel = (got - value).abs() / value;
     (got - value).abs() <= half_ulp * (1.0 + 1e-6) && (rel <= 1e-9 || half_ulp / value > 1e-9)
 }
+
+/// splitmix64: a seeded, dependency-free generator for random models and parameter sets.
+pub struct SplitMix(pub u64);
+
+impl SplitMix {
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1), from the top 53 bits.
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
