@@ -64,3 +64,41 @@ fn a_power_binds_tighter_than_a_sign_and_a_unit_to_its_number() {
     let m = matrices(&model("1 kg*m^2 * (L / 1 m)^2", "k0", "1 N*s/m"));
     assert!((m.m[m.n * m.n - 1] - 0.09).abs() < 1e-15);
 }
+
+#[test]
+fn a_child_model_gives_inherited_parameters_new_defaults() {
+    let text = format!(
+        "{}\nmodel heavy extends hand8 {{\n    param beta = 135 deg;\n    param Fp = 50 N;\n}}\n\
+         model heavier extends heavy {{\n    param Fp = 60 N;\n}}\n",
+        std::fs::read_to_string(havoc_tests::model_path("hand8")).unwrap()
+    );
+    let build = |name: &str| {
+        let mut loader = havoc_model::Loader::new();
+        loader.load_str("variants.havoc", &text, None);
+        loader
+            .build(name)
+            .unwrap_or_else(|e| panic!("{}", loader.sources.render_all(&e)))
+    };
+    let parent = build("hand8");
+    for (name, fp) in [("heavy", 50.0), ("heavier", 60.0)] {
+        let child = build(name);
+        // Same parameters, in the same order: only the defaults moved.
+        let names = |m: &havoc_model::Model| -> Vec<String> {
+            m.params.iter().map(|p| p.name.clone()).collect()
+        };
+        assert_eq!(names(&child), names(&parent));
+        let mut want = parent.defaults();
+        want[parent.param_index("beta").unwrap()] = 135f64.to_radians();
+        want[parent.param_index("Fp").unwrap()] = fp;
+        assert_eq!(child.defaults(), want, "{name}");
+        // And the equations at them are the parent's with those values set.
+        let got = havoc_model::derive(&child).evaluate(&child.defaults());
+        let set = havoc_model::derive(&parent).evaluate(&want);
+        assert_eq!((got.m, got.c, got.k), (set.m, set.c, set.k), "{name}");
+        // A tool that writes a tuned default (tune-dva -o) edits the child's own statement.
+        let at = &child.params[child.param_index("Fp").unwrap()].default_loc;
+        let statement = format!("    param Fp = {fp} N;");
+        let line = 1 + text.lines().position(|l| l == statement).unwrap();
+        assert_eq!((at.file, at.span.lo.start().line), (0, line), "{name}");
+    }
+}

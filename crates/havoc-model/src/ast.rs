@@ -53,6 +53,8 @@ pub struct Broken {
 pub enum Stmt {
     /// `param NAME: KIND = VALUE [in LO..=HI] [fixed];`
     Param(ParamDecl),
+    /// `param NAME = VALUE;`: a new default for a parameter the model inherits.
+    ParamDefault(ParamDefault),
     /// `input NAME[: x];`
     Input(InputDecl),
     /// `mass NAME[: AXIS] = VALUE;`
@@ -84,6 +86,15 @@ pub struct ParamDecl {
     pub range: Option<(Value, Value)>,
     /// Whether it is fixed (folded into constants by the compiler, not settable).
     pub fixed: bool,
+}
+
+/// A new default for an inherited parameter (its kind, range and `fixed` stay the parent's).
+#[derive(Clone, Debug)]
+pub struct ParamDefault {
+    /// The inherited parameter's name.
+    pub name: Name,
+    /// Its new default value.
+    pub default: Value,
 }
 
 /// The excitation input: a prescribed motion.

@@ -68,9 +68,12 @@ pub fn check(lineage: &[(usize, &ast::ModelDecl)]) -> Result<Model, Vec<Diagnost
     let mut preloads: Vec<Pending<ast::PreloadDecl>> = Vec::new();
     let mut outputs: Vec<Pending<ast::OutputDecl>> = Vec::new();
     for &(file, decl) in lineage {
+        cx.inherited_params = cx.params.len();
+        cx.new_defaults.clear();
         for stmt in &decl.stmts {
             match stmt {
                 Stmt::Param(p) => cx.declare_param(file, p),
+                Stmt::ParamDefault(d) => cx.new_default(file, d),
                 Stmt::Input(i) => cx.declare_input(file, i),
                 Stmt::Mass(m) => {
                     let axis = cx.axis(file, m.axis.as_ref());
@@ -231,6 +234,10 @@ struct Checker {
     /// Names whose declaration was reported as wrong (a parameter's unknown kind
     /// or bad default, a reserved word): uses of them are not reported again as unknown.
     rejected_names: Vec<String>,
+    /// How many of `params` the model being read inherits (its ancestors declared them).
+    inherited_params: usize,
+    /// The inherited parameters the model being read has given a new default, and where.
+    new_defaults: Vec<(usize, Loc)>,
 }
 
 impl Checker {
@@ -420,6 +427,111 @@ impl Checker {
                 span: p.default.span,
             },
         });
+    }
+
+    /// `param NAME = VALUE;`: a new default for an inherited parameter, checked against its
+    /// kind and range; on any error the parent's default stays.
+    fn new_default(&mut self, file: usize, d: &ast::ParamDefault) {
+        let name = &d.name;
+        let here = Loc {
+            file,
+            span: d.default.span,
+        };
+        let Some(i) = self.params.iter().position(|p| p.name == name.text) else {
+            let diagnostic = match self.names.get(&name.text) {
+                Some((entity, _)) => Diagnostic::error(
+                    format!(
+                        "`{}` is {}, not a parameter: `param NAME = VALUE;` gives an inherited parameter a new default",
+                        name.text,
+                        entity.describe()
+                    ),
+                    name.span,
+                ),
+                None => {
+                    let names: Vec<&str> = self.params.iter().map(|p| p.name.as_str()).collect();
+                    let d = Diagnostic::error(
+                        format!(
+                            "`param {} = ...` gives an inherited parameter a new default, but no parent declares `{}`",
+                            name.text, name.text
+                        ),
+                        name.span,
+                    );
+                    match suggest::closest(&name.text, names.iter().copied()) {
+                        Some(s) => d.with_help(format!("did you mean `{s}`?")),
+                        None => d.with_help(format!(
+                            "declare a new parameter with its kind: `param {}: KIND = ...;`",
+                            name.text
+                        )),
+                    }
+                }
+            };
+            self.err(file, diagnostic);
+            return;
+        };
+        if i >= self.inherited_params {
+            let d = Diagnostic::error(
+                format!(
+                    "`{}` is declared in this model: change its default there",
+                    name.text
+                ),
+                name.span,
+            );
+            self.err(file, d);
+            return;
+        }
+        if let Some((_, first)) = self.new_defaults.iter().find(|(j, _)| *j == i) {
+            let mut d = Diagnostic::error(
+                format!("`{}` is given a new default twice", name.text),
+                name.span,
+            )
+            .in_file(file);
+            d.related
+                .push((Some(first.file), first.span, "first given here".to_string()));
+            self.errors.push(d);
+            return;
+        }
+        self.new_defaults.push((i, here));
+        let (kind, range) = (self.params[i].kind, self.params[i].range);
+        let constants = Lowerer {
+            params: &[],
+            allow_params: false,
+        };
+        let what = format!("the new default of `{}`", name.text);
+        let Some(value) = self.constant(file, &constants, &d.default, kind.dim, &what) else {
+            return;
+        };
+        if kind.non_negative() && value < 0.0 {
+            let d = Diagnostic::error(
+                format!(
+                    "{what} is negative; a {} cannot be",
+                    kind.name.replace('_', " ")
+                ),
+                d.default.span,
+            );
+            self.err(file, d);
+            return;
+        }
+        if let Some((lo, hi)) = range.filter(|&(lo, hi)| value < lo || value > hi) {
+            let p = &self.params[i];
+            let mut diagnostic = Diagnostic::error(
+                format!(
+                    "{what} = {} is outside its range {} ..= {}",
+                    p.format(value),
+                    p.format(lo),
+                    p.format(hi)
+                ),
+                d.default.span,
+            )
+            .in_file(file);
+            diagnostic
+                .related
+                .push((Some(p.loc.file), p.loc.span, "declared here".to_string()));
+            self.errors.push(diagnostic);
+            return;
+        }
+        let p = &mut self.params[i];
+        p.default = value;
+        p.default_loc = here;
     }
 
     fn constant(

@@ -338,7 +338,7 @@ fn expect_end(input: ParseStream) -> syn::Result<()> {
 fn parse_stmt(input: ParseStream) -> syn::Result<Stmt> {
     let kw = keyword(input).map_err(|e| syn::Error::new(e.span(), "expected a statement (param, input, mass, node, body, link, spring, damper, torsion, preload, output, without)"))?;
     let stmt = match kw.to_string().as_str() {
-        "param" => Stmt::Param(parse_param(input)?),
+        "param" => parse_param(input)?,
         "input" => {
             let name = name(input, "the input's name")?;
             let axis = parse_opt_axis(input)?;
@@ -399,9 +399,24 @@ fn parse_opt_axis(input: ParseStream) -> syn::Result<Option<Name>> {
     }
 }
 
-fn parse_param(input: ParseStream) -> syn::Result<ParamDecl> {
+fn parse_param(input: ParseStream) -> syn::Result<Stmt> {
     let name = name(input, "the parameter's name")?;
-    input.parse::<Token![:]>()?;
+    if input.peek(Token![=]) {
+        input.parse::<Token![=]>()?;
+        let default = parse_value(input)?;
+        if input.peek(Token![in]) || input.peek(Ident) {
+            return Err(input.error(
+                "a new default changes only the value: the range and `fixed` stay the parent's",
+            ));
+        }
+        return Ok(Stmt::ParamDefault(ParamDefault { name, default }));
+    }
+    input.parse::<Token![:]>().map_err(|e| {
+        syn::Error::new(
+            e.span(),
+            "expected `:` and the parameter's quantity kind (or `=` and a new default for an inherited parameter)",
+        )
+    })?;
     let kind = self::name(
         input,
         "a quantity kind (such as stiffness, damping, mass, angle)",
@@ -425,13 +440,13 @@ fn parse_param(input: ParseStream) -> syn::Result<ParamDecl> {
     } else {
         false
     };
-    Ok(ParamDecl {
+    Ok(Stmt::Param(ParamDecl {
         name,
         kind,
         default,
         range,
         fixed,
-    })
+    }))
 }
 
 fn parse_body(input: ParseStream, kw: Span) -> syn::Result<BodyDecl> {
