@@ -181,6 +181,56 @@ fn tune_dva_with_a_peak_objective_reaches_the_bound() {
 }
 
 #[test]
+fn tune_dva_gives_a_parents_parameters_new_defaults_in_the_childs_file() {
+    // The absorber's parameters are declared in the parent's file: the tuned copy of the
+    // child's file gives them new defaults in the child, and the parent's file is untouched.
+    let dir = havoc_tests::scratch_dir("tune-child");
+    let parent = model_path("sdof_absorber");
+    let child = dir.join("heavier.havoc");
+    std::fs::write(
+        &child,
+        format!(
+            "import {:?};\nmodel heavier extends sdof_absorber {{\n    param m = 1.5 kg;\n}}\n",
+            parent.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let parent_text = std::fs::read_to_string(&parent).unwrap();
+    let out = dir.join("tuned.havoc");
+    let run = havoc(&[
+        "tune-dva",
+        child.to_str().unwrap(),
+        "--absorber",
+        "absorber",
+        "--objective",
+        "peak:T:5:100",
+        "--format",
+        "json",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert_eq!(std::fs::read_to_string(&parent).unwrap(), parent_text);
+    let report: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let tuned = load(&out);
+    let value = |n: &str| tuned.defaults()[tuned.param_index(n).unwrap()];
+    assert_eq!(value("m"), 1.5);
+    for name in ["ka", "ca"] {
+        assert_eq!(
+            value(name),
+            report["tuned"][name].as_f64().unwrap(),
+            "{name}"
+        );
+    }
+    // The untuned mass keeps the parent's default and gets no statement of its own.
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains("param ka = ") && !text.contains("param ma = "),
+        "{text}"
+    );
+}
+
+#[test]
 fn tune_dva_writes_a_tuned_model_that_loads() {
     let dir = havoc_tests::scratch_dir("tune");
     let out = dir.join("tuned.havoc");

@@ -32,6 +32,8 @@ pub struct ModelDecl {
     pub extends: Option<Name>,
     /// Its statements in order.
     pub stmts: Vec<Stmt>,
+    /// The `}` that closes its body (where a tool appends statements).
+    pub close: SrcSpan,
     /// How many statements failed to parse (their errors are reported by the
     /// parser), and the names they would have declared: the checker does not
     /// report references to those names, or whole-model findings such as

@@ -165,6 +165,11 @@ impl Loader {
             .collect()
     }
 
+    /// The declaration a model name resolves to, with its file index.
+    pub fn declaration(&self, name: &str) -> Option<(usize, &ModelDecl)> {
+        self.find(name).map(|(file, decl)| (*file, decl))
+    }
+
     fn find(&self, name: &str) -> Option<&(usize, ModelDecl)> {
         // The latest declaration wins, so a file may refine an imported model's name.
         self.models.iter().rev().find(|(_, m)| m.name.text == name)

@@ -260,7 +260,7 @@ fn parse_item(input: ParseStream) -> syn::Result<Item> {
                 None
             };
             let content;
-            syn::braced!(content in input);
+            let brace = syn::braced!(content in input);
             let body: TokenStream = content.parse()?;
             expect_end(input)?;
             let mut stmts = Vec::new();
@@ -283,6 +283,7 @@ fn parse_item(input: ParseStream) -> syn::Result<Item> {
                     name,
                     extends,
                     stmts,
+                    close: SrcSpan::single(brace.span.close()),
                     broken,
                 },
                 errors,

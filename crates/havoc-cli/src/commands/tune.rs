@@ -163,7 +163,8 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     Ok(())
 }
 
-/// Writes a copy of the model file with the tuned parameters' defaults replaced.
+/// Writes a copy of the model file with the tuned parameters' defaults replaced; a parameter
+/// declared in a file this one imports gets a new default (`param NAME = VALUE;`) in the model.
 fn write_tuned(
     source: &Path,
     dest: &Path,
@@ -176,32 +177,45 @@ fn write_tuned(
         return fail(format!("cannot read {}", source.display()));
     };
     let (_, text) = loader.sources.get(file).unwrap_or(("", ""));
+    let here = loader.sources.get(file).map(|x| x.0.to_string());
     let mut edits = Vec::new();
+    // Tuned parameters whose default a file this one builds on declares.
+    let mut new_defaults = String::new();
     for &(i, v) in tuned {
         let p = &model.params[i];
-        // The declaration must be in this file (a parent's would need its own copy).
-        let decl_path = loader
-            .sources
-            .get(p.default_loc.file)
-            .map(|x| x.0.to_string());
-        let here = loader.sources.get(file).map(|x| x.0.to_string());
-        if decl_path != here {
-            return fail(format!(
-                "parameter `{}` is declared in {}, not in {}; write the tuned value there",
-                p.name,
-                decl_path.unwrap_or_default(),
-                source.display()
-            ));
-        }
-        let Some(range) = loader.sources.byte_range(file, p.default_loc.span) else {
-            return fail(format!("cannot locate the default of `{}`", p.name));
-        };
         let value = format!(
             "{:e} {}",
             v / units::lookup(p.kind.display_unit).map_or(1.0, |u| u.factor),
             p.kind.display_unit
         );
-        edits.push((range, value.trim().to_string()));
+        let value = value.trim();
+        let decl_path = loader
+            .sources
+            .get(p.default_loc.file)
+            .map(|x| x.0.to_string());
+        if decl_path == here {
+            let Some(range) = loader.sources.byte_range(file, p.default_loc.span) else {
+                return fail(format!("cannot locate the default of `{}`", p.name));
+            };
+            edits.push((range, value.to_string()));
+        } else if v != p.default {
+            new_defaults.push_str(&format!("    param {} = {value};\n", p.name));
+        }
+    }
+    if !new_defaults.is_empty() {
+        // Appended to the model's own body, so the parent's file stays as it is.
+        let close = loader
+            .declaration(&model.name)
+            .filter(|(f, _)| *f == file)
+            .and_then(|(f, decl)| loader.sources.byte_range(f, decl.close));
+        let Some(close) = close else {
+            return fail(format!(
+                "model `{}` is not declared in {}, so its tuned values cannot be written there",
+                model.name,
+                source.display()
+            ));
+        };
+        edits.push((close.start..close.start, new_defaults));
     }
     edits.sort_by_key(|e| std::cmp::Reverse(e.0.start));
     let mut new = text.to_string();
