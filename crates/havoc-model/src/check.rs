@@ -238,6 +238,8 @@ struct Checker {
     inherited_params: usize,
     /// The inherited parameters the model being read has given a new default, and where.
     new_defaults: Vec<(usize, Loc)>,
+    /// Names a `without` has removed, and where.
+    removed: Vec<(String, Loc)>,
 }
 
 impl Checker {
@@ -828,6 +830,16 @@ impl Checker {
         outputs.retain(|o| o.decl.name.text != n.text);
         if elements.len() + preloads.len() + outputs.len() < before {
             self.names.remove(&n.text);
+            self.removed
+                .push((n.text.clone(), Loc { file, span: n.span }));
+            return;
+        }
+        if let Some((_, first)) = self.removed.iter().find(|(r, _)| *r == n.text) {
+            let mut d =
+                Diagnostic::error(format!("`{}` is already removed", n.text), n.span).in_file(file);
+            d.related
+                .push((Some(first.file), first.span, "removed here".to_string()));
+            self.errors.push(d);
             return;
         }
         let d = match self.names.get(&n.text) {
