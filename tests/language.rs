@@ -102,3 +102,23 @@ fn a_child_model_gives_inherited_parameters_new_defaults() {
         assert_eq!((at.file, at.span.lo.start().line), (0, line), "{name}");
     }
 }
+
+#[test]
+fn dividing_by_a_number_with_a_unit_is_explained() {
+    // `pi/2 rad` is pi / (2 rad): the wrong unit comes with the reason and the fix.
+    let text = model("0.1 kg*m^2", "k0", "1 N*s/m").replace("axis = 30 deg", "axis = pi/2 rad");
+    let mut loader = havoc_model::Loader::new();
+    let file = loader.load_str("axis.havoc", &text, None);
+    let name = loader.main_model(file).unwrap().to_string();
+    let rendered = loader.sources.render_all(&loader.build(&name).unwrap_err());
+    assert!(
+        rendered.contains("found a value of dimension 1/rad")
+            && rendered.contains("`pi/2 rad` is pi / (2 rad)"),
+        "{rendered}"
+    );
+    // The fix it gives is a valid axis of 90°.
+    let fixed = text.replace("axis = pi/2 rad", "axis = pi/2 * 1 rad");
+    let model = load_text(&fixed);
+    let axis = model.bodies[0].axis.eval(&model.defaults());
+    assert_eq!(axis, std::f64::consts::FRAC_PI_2);
+}

@@ -89,6 +89,13 @@ impl Lowerer<'_> {
             )
             .with_label(format!("this is {}", describe(dim)))
         };
+        let d = if divides_by_a_number_with_unit(v) {
+            d.with_help(
+                "a unit binds to the number before it: `pi/2 rad` is pi / (2 rad); to divide first, write `pi/2 * 1 rad`",
+            )
+        } else {
+            d
+        };
         Err(d)
     }
 
@@ -249,6 +256,25 @@ impl Lowerer<'_> {
                 Ok((expr, d.powi(*power)))
             }
         }
+    }
+}
+
+/// Whether a value divides by a number written with a unit anywhere (`a / 2 rad`), the usual
+/// cause of a wrong unit when the writer meant `(a / 2) rad`.
+fn divides_by_a_number_with_unit(v: &Value) -> bool {
+    match &v.expr {
+        ValueExpr::Binary(BinOp::Div, _, b)
+            if matches!(b.expr, ValueExpr::Number { unit: Some(_), .. }) =>
+        {
+            true
+        }
+        ValueExpr::Binary(_, a, b) => {
+            divides_by_a_number_with_unit(a) || divides_by_a_number_with_unit(b)
+        }
+        ValueExpr::Neg(a) | ValueExpr::Call(_, a) | ValueExpr::Power(a, _) => {
+            divides_by_a_number_with_unit(a)
+        }
+        ValueExpr::Number { .. } | ValueExpr::Ident(_) => false,
     }
 }
 
