@@ -127,7 +127,12 @@ fn grid(args: &Args) -> Result<Vec<f64>, Failure> {
     .freqs())
 }
 
-fn columns(args: &Args, names: &[&str], dofs: &[String]) -> Result<Vec<(String, Column)>, Failure> {
+fn columns(
+    args: &Args,
+    model: &havoc_model::Model,
+    dofs: &[String],
+) -> Result<Vec<(String, Column)>, Failure> {
+    let names: Vec<&str> = model.outputs.iter().map(|o| o.name.as_str()).collect();
     let Some(list) = &args.outputs else {
         return Ok(names
             .iter()
@@ -146,7 +151,7 @@ fn columns(args: &Args, names: &[&str], dofs: &[String]) -> Result<Vec<(String, 
             (None, _, None) => {
                 return fail(format!(
                     "--outputs: the model has no output `{part}`, nor a DOF of that name; its outputs are: {} (and impedance, apparent_mass), its DOFs: {}",
-                    if names.is_empty() { "none".to_string() } else { names.join(", ") },
+                    model.output_list(),
                     dofs.join(", ")
                 ))
             }
@@ -188,8 +193,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     let freqs = grid(args)?;
     crate::common::warn_if_unstable(&l, err);
     crate::common::warn_undriven(&l.model, &l.eqs, err);
-    let names: Vec<&str> = l.model.outputs.iter().map(|o| o.name.as_str()).collect();
-    let cols = columns(args, &names, &l.eqs.dofs)?;
+    let cols = columns(args, &l.model, &l.eqs.dofs)?;
     let mut solver = Solver::new(&l.eqs, &l.values);
     // The outputs by the batched solve (as every other grid of havoc's), the
     // input force for impedance and apparent mass by the scalar one.

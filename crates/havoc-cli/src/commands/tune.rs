@@ -176,8 +176,7 @@ fn write_tuned(
     let Some(file) = loader.load_file(source) else {
         return fail(format!("cannot read {}", source.display()));
     };
-    let (_, text) = loader.sources.get(file).unwrap_or(("", ""));
-    let here = loader.sources.get(file).map(|x| x.0.to_string());
+    let (here, text) = loader.sources.get(file).unwrap_or(("", ""));
     let mut edits = Vec::new();
     // Tuned parameters whose default a file this one builds on declares.
     let mut new_defaults = String::new();
@@ -189,11 +188,8 @@ fn write_tuned(
             p.kind.display_unit
         );
         let value = value.trim();
-        let decl_path = loader
-            .sources
-            .get(p.default_loc.file)
-            .map(|x| x.0.to_string());
-        if decl_path == here {
+        let declared_here = loader.sources.get(p.default_loc.file).map(|x| x.0) == Some(here);
+        if declared_here {
             let Some(range) = loader.sources.byte_range(file, p.default_loc.span) else {
                 return fail(format!("cannot locate the default of `{}`", p.name));
             };
