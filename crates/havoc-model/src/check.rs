@@ -277,10 +277,8 @@ impl Checker {
                 name.span,
             )
             .with_label("declared again here")
-            .in_file(file);
-            let mut d = d;
-            d.related
-                .push((Some(loc.file), loc.span, "first declared here".to_string()));
+            .in_file(file)
+            .with_related_in(loc.file, loc.span, "first declared here");
             self.errors.push(d);
             return false;
         }
@@ -399,18 +397,7 @@ impl Checker {
             self.rejected_names.push(p.name.text.clone());
             return;
         };
-        if kind.non_negative() && default < 0.0 {
-            self.err(
-                file,
-                Diagnostic::error(
-                    format!(
-                        "the default of `{}` is negative; a {} cannot be",
-                        p.name.text,
-                        kind.name.replace('_', " ")
-                    ),
-                    p.default.span,
-                ),
-            );
+        if self.negative_but_must_not_be(file, &what, kind, default, p.default.span) {
             self.rejected_names.push(p.name.text.clone());
             return;
         }
@@ -429,6 +416,29 @@ impl Checker {
                 span: p.default.span,
             },
         });
+    }
+
+    /// Reports `what` (a parameter's default) as negative where its kind cannot be.
+    fn negative_but_must_not_be(
+        &mut self,
+        file: usize,
+        what: &str,
+        kind: units::Kind,
+        value: f64,
+        span: SrcSpan,
+    ) -> bool {
+        let negative = kind.non_negative() && value < 0.0;
+        if negative {
+            let d = Diagnostic::error(
+                format!(
+                    "{what} is negative; a {} cannot be",
+                    kind.name.replace('_', " ")
+                ),
+                span,
+            );
+            self.err(file, d);
+        }
+        negative
     }
 
     /// `param NAME = VALUE;`: a new default for an inherited parameter, checked against its
@@ -482,13 +492,12 @@ impl Checker {
             return;
         }
         if let Some((_, first)) = self.new_defaults.iter().find(|(j, _)| *j == i) {
-            let mut d = Diagnostic::error(
+            let d = Diagnostic::error(
                 format!("`{}` is given a new default twice", name.text),
                 name.span,
             )
-            .in_file(file);
-            d.related
-                .push((Some(first.file), first.span, "first given here".to_string()));
+            .in_file(file)
+            .with_related_in(first.file, first.span, "first given here");
             self.errors.push(d);
             return;
         }
@@ -502,20 +511,12 @@ impl Checker {
         let Some(value) = self.constant(file, &constants, &d.default, kind.dim, &what) else {
             return;
         };
-        if kind.non_negative() && value < 0.0 {
-            let d = Diagnostic::error(
-                format!(
-                    "{what} is negative; a {} cannot be",
-                    kind.name.replace('_', " ")
-                ),
-                d.default.span,
-            );
-            self.err(file, d);
+        if self.negative_but_must_not_be(file, &what, kind, value, d.default.span) {
             return;
         }
         if let Some((lo, hi)) = range.filter(|&(lo, hi)| value < lo || value > hi) {
             let p = &self.params[i];
-            let mut diagnostic = Diagnostic::error(
+            let diagnostic = Diagnostic::error(
                 format!(
                     "{what} = {} is outside its range {} ..= {}",
                     p.format(value),
@@ -524,10 +525,8 @@ impl Checker {
                 ),
                 d.default.span,
             )
-            .in_file(file);
-            diagnostic
-                .related
-                .push((Some(p.loc.file), p.loc.span, "declared here".to_string()));
+            .in_file(file)
+            .with_related_in(p.loc.file, p.loc.span, "declared here");
             self.errors.push(diagnostic);
             return;
         }
@@ -565,19 +564,15 @@ impl Checker {
 
     fn declare_input(&mut self, file: usize, i: &ast::InputDecl) {
         if let Some((prev, loc)) = &self.input {
-            let mut d = Diagnostic::error(
+            let d = Diagnostic::error(
                 format!(
                     "a model has one input; `{}` is already the input",
                     prev.name
                 ),
                 i.name.span,
             )
-            .in_file(file);
-            d.related.push((
-                Some(loc.file),
-                loc.span,
-                "the input is declared here".to_string(),
-            ));
+            .in_file(file)
+            .with_related_in(loc.file, loc.span, "the input is declared here");
             self.errors.push(d);
             return;
         }
@@ -737,11 +732,7 @@ impl Checker {
                         )
                         .in_file(file);
                         if let Some(loc) = prev {
-                            d.related.push((
-                                Some(loc.file),
-                                loc.span,
-                                "first declared here".to_string(),
-                            ));
+                            d = d.with_related_in(loc.file, loc.span, "first declared here");
                         }
                         self.errors.push(d);
                         continue;
@@ -835,10 +826,9 @@ impl Checker {
             return;
         }
         if let Some((_, first)) = self.removed.iter().find(|(r, _)| *r == n.text) {
-            let mut d =
-                Diagnostic::error(format!("`{}` is already removed", n.text), n.span).in_file(file);
-            d.related
-                .push((Some(first.file), first.span, "removed here".to_string()));
+            let d = Diagnostic::error(format!("`{}` is already removed", n.text), n.span)
+                .in_file(file)
+                .with_related_in(first.file, first.span, "removed here");
             self.errors.push(d);
             return;
         }

@@ -88,6 +88,17 @@ impl Diagnostic {
         self
     }
 
+    /// Adds a related place in a given file (a parent's declaration, say).
+    pub fn with_related_in(
+        mut self,
+        file: usize,
+        span: SrcSpan,
+        text: impl Into<String>,
+    ) -> Diagnostic {
+        self.related.push((Some(file), span, text.into()));
+        self
+    }
+
     /// Places the diagnostic (and related places without a file) in a file.
     pub fn in_file(mut self, file: usize) -> Diagnostic {
         if self.file.is_none() {

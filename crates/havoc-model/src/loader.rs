@@ -92,17 +92,13 @@ impl Loader {
                 .iter()
                 .find(|(f, x)| *f == file && x.name.text == m.name.text);
             if let Some((_, first)) = first {
-                let mut d = Diagnostic::error(
+                let d = Diagnostic::error(
                     format!("model `{}` is declared twice in this file", m.name.text),
                     m.name.span,
                 )
                 .with_label("declared again here")
-                .in_file(file);
-                d.related.push((
-                    Some(file),
-                    first.name.span,
-                    "first declared here".to_string(),
-                ));
+                .in_file(file)
+                .with_related_in(file, first.name.span, "first declared here");
                 self.diagnostics.push(d);
                 continue;
             }
