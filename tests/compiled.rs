@@ -257,9 +257,9 @@ fn compiled_matrices_equal_the_derivation() {
     for i in 0..n {
         for j in 0..n {
             for (x, y) in [
-                (m.m[i][j], num.m[i * n + j]),
-                (m.c[i][j], num.c[i * n + j]),
-                (m.k[i][j], num.k[i * n + j]),
+                (m.m[i][j], num.m.at(i, j)),
+                (m.c[i][j], num.c.at(i, j)),
+                (m.k[i][j], num.k.at(i, j)),
             ] {
                 assert!(
                     (x - y).abs() <= 1e-13 * y.abs().max(1.0),

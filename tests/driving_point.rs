@@ -114,11 +114,11 @@ fn exact_matrices(model: &havoc_model::Model, sys: &havoc_model::Evaluated) -> E
     let values = model.defaults();
     let line = model.bodies.is_empty();
     if !line {
-        let lift = |a: &[f64], b: &[f64], own: f64| {
+        let lift = |a: &havoc_model::SymSparse<f64>, b: &[f64], own: f64| {
             let mut out = zero();
             for i in 0..n {
                 for j in 0..n {
-                    out[i][j] = Dd::from(a[i * n + j]);
+                    out[i][j] = Dd::from(a.at(i, j));
                 }
                 out[i][n] = Dd::from(-b[i]);
                 out[n][i] = Dd::from(-b[i]);

@@ -578,8 +578,8 @@ fn derived_equations_equal_finite_differences_of_the_exact_energies() {
         let k_want = square(&k);
         let c_want = square(&c);
         let (k_scale, c_scale) = (max_abs(&k_want).max(k[n][n]), max_abs(&c_want).max(c[n][n]));
-        assert_close("K", &got.k, &k_want, k_scale, TOL, &text);
-        assert_close("C", &got.c, &c_want, c_scale, TOL, &text);
+        assert_close("K", &got.k.to_dense(), &k_want, k_scale, TOL, &text);
+        assert_close("C", &got.c.to_dense(), &c_want, c_scale, TOL, &text);
         assert_close("kb", &got.kb, &column(&k, -1.0), k_scale, TOL, &text);
         assert_close("cb", &got.cb, &column(&c, -1.0), c_scale, TOL, &text);
         assert_close("kbb", &[got.kbb], &[k[n][n]], k_scale, TOL, &text);
@@ -596,7 +596,7 @@ fn derived_equations_equal_finite_differences_of_the_exact_energies() {
             m_ours[d + 1][d + 1] = body.mass;
             m_ours[d + 2][d + 2] = body.inertia;
         }
-        assert_eq!(got.m, square(&m_ours), "M\n{text}");
+        assert_eq!(got.m.to_dense(), square(&m_ours), "M\n{text}");
 
         // Each output row is the gradient of what it measures.
         for (o, measured) in system.outputs.iter().enumerate() {

@@ -26,6 +26,7 @@ mod reference_values;
 mod relative;
 mod reproduce;
 mod robustness;
+mod scale;
 mod seed;
 mod single_precision;
 mod standards;

@@ -41,7 +41,7 @@ fn integer_powers_equal_repeated_products() {
     assert_eq!(powers.c, products.c);
     // And the numbers themselves: I = m L²/12, k = k0 (f/10 Hz)³.
     let n = powers.n;
-    assert!((powers.m[n * n - 1] - 1.5 * 0.3 * 0.3 / 12.0).abs() < 1e-15);
+    assert!((powers.m.at(n - 1, n - 1) - 1.5 * 0.3 * 0.3 / 12.0).abs() < 1e-15);
     let want_k = 4000.0 * 1.2f64.powi(3);
     assert!((powers.kb.iter().map(|v| v.abs()).fold(0.0, f64::max) - want_k).abs() < 1e-9);
 }
@@ -62,7 +62,7 @@ fn a_power_binds_tighter_than_a_sign_and_a_unit_to_its_number() {
     }
     // (L)^2 with a unit power after a number: 1 kg*m^2 is the unit, (L/1 m)^2 a pure number.
     let m = matrices(&model("1 kg*m^2 * (L / 1 m)^2", "k0", "1 N*s/m"));
-    assert!((m.m[m.n * m.n - 1] - 0.09).abs() < 1e-15);
+    assert!((m.m.at(m.n - 1, m.n - 1) - 0.09).abs() < 1e-15);
 }
 
 #[test]
@@ -198,17 +198,17 @@ fn real_powers_of_pure_numbers_follow_allometric_laws() {
         let e = eqs.evaluate(&[mass]);
         let want = 0.6949 * mass.powf(1.0485);
         assert!(
-            (e.m[0] - want).abs() <= 1e-14 * want,
+            (e.m.at(0, 0) - want).abs() <= 1e-14 * want,
             "{} vs {want}",
-            e.m[0]
+            e.m.at(0, 0)
         );
         let k = 1e4 * (mass / 70.0).sqrt();
-        assert!((e.k[0] - k).abs() <= 1e-12 * k);
+        assert!((e.k.at(0, 0) - k).abs() <= 1e-12 * k);
         let c = 200.0 * (mass / 70.0).powf(-0.25);
-        assert!((e.c[0] - c).abs() <= 1e-12 * c);
+        assert!((e.c.at(0, 0) - c).abs() <= 1e-12 * c);
     }
     // The derivative of the law, by the symbolic derivation, against its closed form.
-    let dm = eqs.m[0][0].diff(0).eval(&[70.0]);
+    let dm = eqs.m.at(0, 0).diff(0).eval(&[70.0]);
     let want = 0.6949 * 1.0485 * 70f64.powf(0.0485);
     assert!((dm - want).abs() <= 1e-12 * want, "{dm} vs {want}");
     // A whole power written as a float is the product it stands for.

@@ -38,8 +38,8 @@ fn two_dof_chain_roots_of_the_characteristic_quadratic() {
     assert!(rel(u.freqs_hz[0], l1.sqrt() / TAU) < 1e-12);
     assert!(rel(u.freqs_hz[1], l2.sqrt() / TAU) < 1e-12);
     // Mass-normalised shapes: φᵀ M φ = 1 and φᵀ K φ = ω².
-    let mm = DMatrix::from_row_slice(2, 2, &num.m);
-    let kk = DMatrix::from_row_slice(2, 2, &num.k);
+    let mm = DMatrix::from_row_slice(2, 2, &num.m.to_dense());
+    let kk = DMatrix::from_row_slice(2, 2, &num.k.to_dense());
     for (i, l) in [l1, l2].iter().enumerate() {
         let phi = u.shapes.column(i);
         assert!(((phi.transpose() * &mm * phi)[(0, 0)] - 1.0).abs() < 1e-12);
@@ -50,8 +50,8 @@ fn two_dof_chain_roots_of_the_characteristic_quadratic() {
 /// ω² from the eigenvalues of K⁻¹M: μ = 1/ω², and massless DOFs give μ = 0.
 fn independent_frequencies(num: &havoc_model::Evaluated) -> Vec<f64> {
     let n = num.n;
-    let k = DMatrix::from_row_slice(n, n, &num.k);
-    let m = DMatrix::from_row_slice(n, n, &num.m);
+    let k = DMatrix::from_row_slice(n, n, &num.k.to_dense());
+    let m = DMatrix::from_row_slice(n, n, &num.m.to_dense());
     let kinv_m = k.try_inverse().unwrap() * m;
     let mus = kinv_m.complex_eigenvalues();
     let largest = mus.iter().map(|z| z.norm()).fold(0.0, f64::max);
@@ -84,7 +84,7 @@ fn reference_models_match_an_independent_eigen_computation() {
             for mode in damped_modes(&num, &eqs.massless).unwrap() {
                 let l = mode.eigenvalue;
                 let z = DMatrix::from_fn(n, n, |i, j| {
-                    num.k[i * n + j] + l * num.c[i * n + j] + l * l * num.m[i * n + j]
+                    num.k.at(i, j) + l * num.c.at(i, j) + l * l * num.m.at(i, j)
                 });
                 let x = nalgebra::DVector::from_vec(mode.shape.clone());
                 let residual = (&z * &x).norm() / (z.norm() * x.norm());

@@ -98,10 +98,7 @@ impl Tree {
 fn z_of(num: &havoc_model::Evaluated, w: f64) -> DMatrix<Complex64> {
     let n = num.n;
     DMatrix::from_fn(n, n, |i, j| {
-        Complex64::new(
-            num.k[i * n + j] - w * w * num.m[i * n + j],
-            w * num.c[i * n + j],
-        )
+        Complex64::new(num.k.at(i, j) - w * w * num.m.at(i, j), w * num.c.at(i, j))
     })
 }
 
@@ -189,7 +186,7 @@ proptest! {
         let num = eqs.evaluate(&model.defaults());
         let n = num.n;
         // Every DOF hangs from the input or the ground through a spring, so K is invertible.
-        let k = DMatrix::from_row_slice(n, n, &num.k);
+        let k = DMatrix::from_row_slice(n, n, &num.k.to_dense());
         let x_static = k.lu().solve(&nalgebra::DVector::from_column_slice(&num.kb)).unwrap();
         let mut s = Solver::new(&eqs, &model.defaults());
         let r0 = s.response(0.0).unwrap();

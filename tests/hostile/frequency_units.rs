@@ -51,7 +51,7 @@ fn file_defaults_keep_each_quantity_in_its_own_unit() {
     assert_eq!(wn.format(wn.default), "52.9 rad/s");
     assert_eq!(f0.format(f0.default), "8.41929648956 Hz");
     // k = m wn² gives the natural frequency 52.9 rad/s = 8.419 Hz.
-    let k = havoc_model::derive(&m).evaluate(&m.defaults()).k[0];
+    let k = havoc_model::derive(&m).evaluate(&m.defaults()).k.at(0, 0);
     assert!(rel(k, 52.9 * 52.9) < 1e-15);
 }
 
@@ -81,7 +81,7 @@ fn info_and_set_convert_by_two_pi() {
 #[test]
 fn two_pi_f_is_angular_and_f_alone_is_refused_where_radians_are_meant() {
     let m = load_text(&sdof_with_stiffness("m*(2*pi*f)^2"));
-    let k = havoc_model::derive(&m).evaluate(&m.defaults()).k[0];
+    let k = havoc_model::derive(&m).evaluate(&m.defaults()).k.at(0, 0);
     assert!(rel(k, 2.0 * (TAU * 8.419f64).powi(2)) < 1e-15);
     let text = check_errors(&sdof_with_stiffness("m*f^2"));
     assert!(

@@ -370,23 +370,32 @@ fn print_table(rows: &[Value], quick: bool) {
     }
     let scaling: Vec<&serde_json::Value> = rows
         .iter()
-        .filter(|r| r["method"] == "scaling_chain")
+        .filter(|r| {
+            r["method"]
+                .as_str()
+                .is_some_and(|m| m.starts_with("scaling_"))
+        })
         .collect();
     if !scaling.is_empty() {
-        println!("scaling: a chain of N masses, interpreter (setup: parse, check, derive, plan, evaluate; batched sweep of 1,000 points)");
+        println!("scaling: generated chains and binary trees of N masses, interpreter (setup: parse, check, derive, plan, evaluate; ns/point of a batched sweep of 1,000 points; sweep s: `havoc sweep --freq 1:500 --points 1000` from the file, setup included)");
         println!(
-            "  {:>6} {:>10} {:>12} {:>10} {:>12} {:>10}",
-            "DOFs", "setup s", "ns/point", "slots", "ns/slot", "peak MB"
+            "  {:>6} {:>6} {:>10} {:>12} {:>10} {:>12} {:>10} {:>10}",
+            "shape", "DOFs", "setup s", "ns/point", "slots", "ns/slot", "peak MB", "sweep s"
         );
         for r in scaling {
             println!(
-                "  {:>6} {:>10.3} {:>12.1} {:>10} {:>12.3} {:>10.1}",
+                "  {:>6} {:>6} {:>10.3} {:>12.1} {:>10} {:>12.3} {:>10.1} {:>10.3}",
+                r["method"]
+                    .as_str()
+                    .unwrap_or("?")
+                    .trim_start_matches("scaling_"),
                 r["dofs"],
                 r["setup_s"].as_f64().unwrap_or(f64::NAN),
                 r["ns_per_point"].as_f64().unwrap_or(f64::NAN),
                 r["factor_slots"],
                 r["ns_per_slot"].as_f64().unwrap_or(f64::NAN),
-                r["peak_rss_mb"].as_f64().unwrap_or(f64::NAN)
+                r["peak_rss_mb"].as_f64().unwrap_or(f64::NAN),
+                r["sweep_1000_s"].as_f64().unwrap_or(f64::NAN)
             );
         }
     }

@@ -165,11 +165,11 @@ fn study_in_child(parallel: bool, quick: bool) -> Result<Value, String> {
     serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())
 }
 
-/// Runs `havoc-bench scaling N` as a child process and reads its row.
-fn scaling_in_child(n: usize) -> Result<Value, String> {
+/// Runs `havoc-bench scaling SHAPE N` as a child process and reads its row.
+fn scaling_in_child(shape: havoc_bench::scaling::Shape, n: usize) -> Result<Value, String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let out = Command::new(exe)
-        .args(["scaling", &n.to_string()])
+        .args(["scaling", shape.name(), &n.to_string()])
         .output()
         .map_err(|e| e.to_string())?;
     if !out.status.success() {
@@ -183,11 +183,15 @@ fn main() -> ExitCode {
     let has = |flag: &str| args.iter().any(|a| a == flag);
     let quick = has("--quick");
     if args.first().map(String::as_str) == Some("scaling") {
-        let n = args
+        let shape = args
             .get(1)
+            .and_then(|a| havoc_bench::scaling::Shape::parse(a))
+            .unwrap_or(havoc_bench::scaling::Shape::Chain);
+        let n = args
+            .get(2)
             .and_then(|a| a.parse::<usize>().ok())
             .unwrap_or(100);
-        return match havoc_bench::scaling::row(n) {
+        return match havoc_bench::scaling::row(shape, n) {
             Ok(row) => {
                 println!("{row}");
                 ExitCode::SUCCESS
@@ -241,18 +245,26 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     }
-    // The chain at sizes up to the DOF cap (the quick run stops at 500).
+    // Chains and trees of 100 to 10,000 DOFs (the quick run stops at 1,000).
     let sizes: &[usize] = if quick {
-        &[100, 500]
+        &[100, 1000]
     } else {
-        &[100, 500, 1000, 2000]
+        &[100, 1000, 10_000]
     };
-    for &n in sizes {
-        match scaling_in_child(n) {
-            Ok(row) => fits.push(row),
-            Err(e) => {
-                eprintln!("havoc-bench: the scaling benchmark at {n} DOFs failed: {e}");
-                return ExitCode::FAILURE;
+    for shape in [
+        havoc_bench::scaling::Shape::Chain,
+        havoc_bench::scaling::Shape::Tree,
+    ] {
+        for &n in sizes {
+            match scaling_in_child(shape, n) {
+                Ok(row) => fits.push(row),
+                Err(e) => {
+                    eprintln!(
+                        "havoc-bench: the scaling benchmark of a {} of {n} DOFs failed: {e}",
+                        shape.name()
+                    );
+                    return ExitCode::FAILURE;
+                }
             }
         }
     }

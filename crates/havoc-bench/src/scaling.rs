@@ -1,12 +1,66 @@
-//! How the interpreter's setup and per-point cost grow with the model: a generated chain of N
-//! masses (each linked to the next, the first to the input, one output at the far end), timed
-//! in a child process per size so that its peak memory is its own. The baseline of the
-//! performance-at-scale work: setup (parse, check, derivation, plan, evaluation) and peak RSS,
-//! and the batched solve per frequency point against the factor's nonzeros.
+//! How the interpreter's setup and per-point cost grow with the model: generated chains of N
+//! masses (each linked to the next, the first to the input, one output at the far end) and
+//! binary trees (mass i hangs from mass (i − 1)/2, the root from the input, one output at the
+//! last leaf), timed in a child process per size so that its peak memory is its own: setup
+//! (parse, check, derivation, plan, evaluation) and peak RSS, the batched solve per frequency
+//! point against the factor's nonzeros, and a whole 1,000-point sweep (setup included).
 
 use std::time::Instant;
 
 use serde_json::{json, Value};
+
+/// A generated model's shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    /// Each mass linked to the next.
+    Chain,
+    /// Mass i linked to mass (i − 1)/2.
+    Tree,
+}
+
+impl Shape {
+    /// The shape named `chain` or `tree`.
+    pub fn parse(name: &str) -> Option<Shape> {
+        match name {
+            "chain" => Some(Shape::Chain),
+            "tree" => Some(Shape::Tree),
+            _ => None,
+        }
+    }
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Shape::Chain => "chain",
+            Shape::Tree => "tree",
+        }
+    }
+
+    /// The model text of `n` masses.
+    pub fn text(self, n: usize) -> String {
+        match self {
+            Shape::Chain => chain_text(n),
+            Shape::Tree => tree_text(n),
+        }
+    }
+}
+
+/// The binary tree's model text.
+pub fn tree_text(n: usize) -> String {
+    let mut text = String::from("model tree {\n    input base: x;\n");
+    for i in 0..n {
+        text.push_str(&format!("    mass m{i} = 0.5 kg;\n"));
+    }
+    text.push_str("    link l0: base -- m0 { k = 2e4 N/m, c = 15 N*s/m }\n");
+    for i in 1..n {
+        text.push_str(&format!(
+            "    link l{i}: m{} -- m{i} {{ k = 2e4 N/m, c = 15 N*s/m }}\n",
+            (i - 1) / 2
+        ));
+    }
+    text.push_str(&format!("    output T = m{} / base;\n}}\n", n - 1));
+    text
+}
 
 /// The chain's model text.
 pub fn chain_text(n: usize) -> String {
@@ -27,13 +81,13 @@ pub fn chain_text(n: usize) -> String {
 
 /// One size's row: setup seconds, ns per point of a 1,000-point batched sweep, the factor's
 /// slots, peak RSS.
-pub fn row(n: usize) -> Result<Value, String> {
-    let text = chain_text(n);
+pub fn row(shape: Shape, n: usize) -> Result<Value, String> {
+    let text = shape.text(n);
     let start = Instant::now();
     let mut loader = havoc_model::Loader::new();
-    loader.load_str("chain.havoc", &text, None);
+    loader.load_str("scaling.havoc", &text, None);
     let model = loader
-        .build("chain")
+        .build(shape.name())
         .map_err(|e| loader.sources.render_all(&e))?;
     let check = start.elapsed().as_secs_f64();
     let eqs = havoc_model::derive(&model);
@@ -57,9 +111,14 @@ pub fn row(n: usize) -> Result<Value, String> {
     }
     let slots = solver.plan().slots.len();
     let ns_per_point = best / points as f64 * 1e9;
+    // Peak memory of the setup and solve, before the CLI's sweep loads its own copy.
+    let peak_rss_mb = crate::study::peak_rss_bytes().map(|b| b as f64 / 1048576.0);
+    drop(solver);
+    let sweep_s = cli_sweep_seconds(&text)?;
     Ok(json!({
-        "method": "scaling_chain",
+        "method": format!("scaling_{}", shape.name()),
         "dofs": n,
+        "sweep_1000_s": sweep_s,
         "setup_s": setup,
         "check_s": check,
         "derive_s": derive,
@@ -68,6 +127,34 @@ pub fn row(n: usize) -> Result<Value, String> {
         "ns_per_point": ns_per_point,
         "factor_slots": slots,
         "ns_per_slot": ns_per_point / slots as f64,
-        "peak_rss_mb": crate::study::peak_rss_bytes().map(|b| b as f64 / 1048576.0),
+        "peak_rss_mb": peak_rss_mb,
     }))
+}
+
+/// Wall time of `havoc sweep FILE --freq 1:500 --points 1000` in this process, from reading
+/// the file to the last row written (to a sink): what a user waits for.
+fn cli_sweep_seconds(text: &str) -> Result<f64, String> {
+    let path = std::env::temp_dir().join(format!("havoc-scaling-{}.havoc", std::process::id()));
+    std::fs::write(&path, text).map_err(|e| e.to_string())?;
+    let argv: Vec<String> = [
+        "havoc",
+        "sweep",
+        path.to_str().unwrap_or(""),
+        "--freq",
+        "1:500",
+        "--points",
+        "1000",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let (mut out, mut err) = (std::io::sink(), Vec::new());
+    let start = Instant::now();
+    let code = havoc_cli::run(&argv, &mut out, &mut err);
+    let seconds = start.elapsed().as_secs_f64();
+    let _ = std::fs::remove_file(&path);
+    if code != 0 {
+        return Err(String::from_utf8_lossy(&err).into_owned());
+    }
+    Ok(seconds)
 }

@@ -121,9 +121,9 @@ pub fn header(model: &Model, eqs: &Equations) -> String {
     let n = eqs.n();
     let names = &eqs.params;
     let plan = Plan::for_equations(eqs);
-    let slot = |m: &Vec<Vec<Expr>>, s: usize| {
+    let slot = |m: &havoc_model::SymSparse<Expr>, s: usize| {
         let (r, c) = plan.slots[s];
-        m[plan.order[r]][plan.order[c]].clone()
+        m.at(plan.order[r], plan.order[c])
     };
     let slots = plan.slots.len();
     let sk: Vec<Expr> = (0..slots).map(|s| slot(&eqs.k, s)).collect();

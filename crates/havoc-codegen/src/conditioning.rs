@@ -78,10 +78,7 @@ fn one_norm(z: &DMatrix<Complex64>) -> f64 {
 fn z_at(sys: &havoc_model::Evaluated, w: f64) -> DMatrix<Complex64> {
     let n = sys.n;
     DMatrix::from_fn(n, n, |i, j| {
-        Complex64::new(
-            sys.k[i * n + j] - w * w * sys.m[i * n + j],
-            w * sys.c[i * n + j],
-        )
+        Complex64::new(sys.k.at(i, j) - w * w * sys.m.at(i, j), w * sys.c.at(i, j))
     })
 }
 

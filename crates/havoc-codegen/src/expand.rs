@@ -249,7 +249,7 @@ fn static_instability(
 ) -> Option<Diagnostic> {
     let n = eqs.n();
     let num = eqs.evaluate(&model.defaults());
-    let k = nalgebra::DMatrix::from_row_slice(n, n, &num.k);
+    let k = nalgebra::DMatrix::from_row_slice(n, n, &num.k.to_dense());
     if nalgebra::Cholesky::new(k.clone()).is_some() {
         return None;
     }

@@ -521,8 +521,9 @@ fn explanation(code: Code) -> (&'static str, Option<&'static str>) {
             Some("model demo {\n    input base: x;\n}\n"),
         ),
         Code::TooLarge => (
-            "The model has more DOFs than havoc's derivation handles. Split it, or use fewer \
-             segments; the limit is in the message.",
+            "The model is larger than havoc handles: more DOFs than its limit, or more output \
+             coefficients (outputs × DOFs) than it keeps in memory. Split it, use fewer segments \
+             or fewer outputs; the limit is in the message.",
             None,
         ),
         Code::DisconnectedNode => (

@@ -22,6 +22,7 @@ use std::ops::{Add, Mul, Neg, Sub};
 
 use crate::expr::{Expr, Func};
 use crate::model::{Along, Axis, Coupling, Direction, DofKind, Model, Motion, Point, Term};
+use crate::sparse::SymSparse;
 
 /// The derived equations, symbolic in the model's parameters.
 #[derive(Clone, Debug)]
@@ -30,12 +31,12 @@ pub struct Equations {
     pub dofs: Vec<String>,
     /// The parameter names the expressions refer to (by index).
     pub params: Vec<String>,
-    /// Mass matrix (n × n, symmetric).
-    pub m: Vec<Vec<Expr>>,
+    /// Mass matrix (n × n, symmetric; its structural nonzeros).
+    pub m: SymSparse<Expr>,
     /// Damping matrix.
-    pub c: Vec<Vec<Expr>>,
+    pub c: SymSparse<Expr>,
     /// Stiffness matrix (with the preload's geometric stiffness).
-    pub k: Vec<Vec<Expr>>,
+    pub k: SymSparse<Expr>,
     /// Stiffness coupling of each DOF to the input motion.
     pub kb: Vec<Expr>,
     /// Damping coupling of each DOF to the input motion.
@@ -127,7 +128,7 @@ impl Equations {
     /// so that derivatives with respect to `to` include `from`'s share.
     pub fn with_param_as(&self, from: usize, to: usize) -> Equations {
         let one = |e: &Expr| e.with_param_as(from, to);
-        let matrix = |m: &Vec<Vec<Expr>>| m.iter().map(|r| r.iter().map(one).collect()).collect();
+        let matrix = |m: &SymSparse<Expr>| m.map(one);
         Equations {
             dofs: self.dofs.clone(),
             params: self.params.clone(),
@@ -303,17 +304,27 @@ impl SymMatrix {
         self.terms.entry((i, j)).or_default().push(e);
     }
 
-    /// Sums the terms; the lower triangle is the upper one, so the result is symmetric.
-    fn finish(self) -> Vec<Vec<Expr>> {
-        let mut full = vec![vec![Expr::ZERO; self.size]; self.size];
+    /// Sums the terms of each position, keeping those that are not exactly zero, and splits
+    /// the extended matrix at the input's coordinate (the last): the DOFs' block, the
+    /// column coupling them to the input, and the input's own entry.
+    fn finish(self) -> (SymSparse<Expr>, Vec<Expr>, Expr) {
+        let n = self.size - 1;
+        let mut column = vec![Expr::ZERO; n];
+        let mut own = Expr::ZERO;
+        let mut block = Vec::with_capacity(self.terms.len());
         for ((i, j), terms) in self.terms {
             let e = Expr::sum(terms);
-            if i != j {
-                full[j][i] = e.clone();
+            if e.is_zero() {
+                continue;
             }
-            full[i][j] = e;
+            match (i == n, j == n) {
+                (true, true) => own = e,
+                (false, true) => column[i] = e,
+                (true, false) => column[j] = e,
+                (false, false) => block.push((i, j, e)),
+            }
         }
-        full
+        (SymSparse::from_entries(n, block), column, own)
     }
 }
 
@@ -454,23 +465,13 @@ pub fn derive(model: &Model) -> Equations {
         }
     }
 
-    let (m, c, k) = (m.finish(), c.finish(), k.finish());
-    // The DOFs' block, without a copy: the input's row and column dropped.
-    let block = |mat: Vec<Vec<Expr>>| -> Vec<Vec<Expr>> {
-        mat.into_iter()
-            .take(n)
-            .map(|mut row| {
-                row.truncate(n);
-                row
-            })
-            .collect()
-    };
-    let coupling = |mat: &Vec<Vec<Expr>>| -> Vec<Expr> {
-        mat[..n]
-            .iter()
-            .map(|row| Expr::neg(row[n].clone()))
-            .collect()
-    };
+    let (m, m_input, mbb) = m.finish();
+    let (c, c_input, cbb) = c.finish();
+    let (k, k_input, kbb) = k.finish();
+    // kb = −K[q, x0], cb = −C[q, x0]; no mass couples a DOF to the input (a carried mass
+    // moves as x0 alone), so M's column is empty.
+    debug_assert!(m_input.iter().all(Expr::is_zero));
+    let coupling = |column: Vec<Expr>| -> Vec<Expr> { column.into_iter().map(Expr::neg).collect() };
 
     // A motion's coefficients over the DOFs, added to `row` with `sign`.
     let add_motion = |row: &mut Vec<Expr>, motion: Motion, sign: f64| match motion {
@@ -510,14 +511,14 @@ pub fn derive(model: &Model) -> Equations {
     Equations {
         dofs: model.dof_names(),
         params: model.param_names(),
-        kb: coupling(&k),
-        cb: coupling(&c),
-        kbb: k[n][n].clone(),
-        cbb: c[n][n].clone(),
-        mbb: m[n][n].clone(),
-        m: block(m),
-        c: block(c),
-        k: block(k),
+        kb: coupling(k_input),
+        cb: coupling(c_input),
+        kbb,
+        cbb,
+        mbb,
+        m,
+        c,
+        k,
         outputs,
         output_offsets,
         force,
@@ -525,17 +526,18 @@ pub fn derive(model: &Model) -> Equations {
     }
 }
 
-/// Numeric equations at one parameter set (row-major, SI).
+/// Numeric equations at one parameter set (SI): the matrices' structural nonzeros, the
+/// vectors and output rows dense.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Evaluated {
     /// Number of DOFs.
     pub n: usize,
-    /// Mass matrix, row-major n × n.
-    pub m: Vec<f64>,
+    /// Mass matrix, on [`Equations::m`]'s pattern.
+    pub m: SymSparse<f64>,
     /// Damping matrix.
-    pub c: Vec<f64>,
+    pub c: SymSparse<f64>,
     /// Stiffness matrix.
-    pub k: Vec<f64>,
+    pub k: SymSparse<f64>,
     /// Stiffness coupling to the input.
     pub kb: Vec<f64>,
     /// Damping coupling to the input.
@@ -585,12 +587,12 @@ impl Equations {
 
     /// Evaluates every entry at parameter values (SI, in the model's order).
     pub fn evaluate(&self, values: &[f64]) -> Evaluated {
-        let flat = |mat: &Vec<Vec<Expr>>| mat.iter().flatten().map(|e| e.eval(values)).collect();
+        let numeric = |mat: &SymSparse<Expr>| mat.map(|e| e.eval(values));
         Evaluated {
             n: self.n(),
-            m: flat(&self.m),
-            c: flat(&self.c),
-            k: flat(&self.k),
+            m: numeric(&self.m),
+            c: numeric(&self.c),
+            k: numeric(&self.k),
             kb: self.kb.iter().map(|e| e.eval(values)).collect(),
             cb: self.cb.iter().map(|e| e.eval(values)).collect(),
             kbb: self.kbb.eval(values),
@@ -613,14 +615,14 @@ impl Equations {
     /// at rest at every frequency, whatever the parameter values.
     pub fn driven(&self) -> Vec<bool> {
         let n = self.n();
-        let pattern = self.pattern();
+        let adjacency = self.adjacency();
         let mut driven: Vec<bool> = (0..n)
             .map(|i| !(self.kb[i].is_zero() && self.cb[i].is_zero()))
             .collect();
         let mut stack: Vec<usize> = (0..n).filter(|&i| driven[i]).collect();
         while let Some(i) = stack.pop() {
-            for j in 0..n {
-                if pattern[i][j] && !driven[j] {
+            for &j in &adjacency[i] {
+                if !driven[j] {
                     driven[j] = true;
                     stack.push(j);
                 }
@@ -644,19 +646,27 @@ impl Equations {
             .collect()
     }
 
-    /// The structural nonzeros of Z(ω) = K − ω²M + iωC (upper and lower).
-    pub fn pattern(&self) -> Vec<Vec<bool>> {
-        let n = self.n();
-        (0..n)
-            .map(|i| {
-                (0..n)
-                    .map(|j| {
-                        !(self.m[i][j].is_zero()
-                            && self.c[i][j].is_zero()
-                            && self.k[i][j].is_zero())
-                    })
-                    .collect()
-            })
-            .collect()
+    /// The off-diagonal structural nonzeros of Z(ω) = K − ω²M + iωC: each DOF's
+    /// neighbours, ascending.
+    pub fn adjacency(&self) -> Vec<Vec<usize>> {
+        let mut adjacency = vec![Vec::new(); self.n()];
+        for mat in [&self.m, &self.c, &self.k] {
+            for (i, j, _) in mat.upper().filter(|(i, j, _)| i != j) {
+                adjacency[i].push(j);
+                adjacency[j].push(i);
+            }
+        }
+        for nbrs in &mut adjacency {
+            nbrs.sort_unstable();
+            nbrs.dedup();
+        }
+        adjacency
+    }
+
+    /// Whether Z(ω) has a structural nonzero at (i, j).
+    pub fn couples(&self, i: usize, j: usize) -> bool {
+        [&self.m, &self.c, &self.k]
+            .iter()
+            .any(|mat| mat.get(i, j).is_some())
     }
 }

@@ -21,7 +21,7 @@
 //! let model = loader.build("sdof").expect("a valid model");
 //! let eqs = havoc_model::derive(&model);
 //! let num = eqs.evaluate(&model.defaults());
-//! assert_eq!(num.k, vec![1.0e4]);
+//! assert_eq!(num.k.to_dense(), vec![1.0e4]);
 //! assert_eq!(num.kb, vec![1.0e4]);
 //! ```
 #![forbid(unsafe_code)]
@@ -42,6 +42,7 @@ pub mod parse;
 pub mod plan;
 pub mod settings;
 pub mod span;
+pub mod sparse;
 pub mod suggest;
 pub mod tape;
 pub mod units;
@@ -54,3 +55,4 @@ pub use loader::{load_model, Loader};
 pub use model::Model;
 pub use parse::parse_value_str;
 pub use settings::{apply_settings, parse_quantity, parse_setting};
+pub use sparse::SymSparse;

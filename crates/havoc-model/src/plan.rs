@@ -97,10 +97,10 @@ impl Substitution {
     }
 }
 
-/// Patterns are ordered by [`min_fill_low_height`] while its cost, about
-/// n · Σ degree², stays under this many steps (milliseconds); larger or denser
-/// ones by plain minimum degree, whose cost does not grow with the square of
-/// the degrees.
+/// Patterns are ordered by [`min_fill_low_height`] while its work, about Σ degree² ·
+/// (max degree)² steps (each elimination recomputes the fill of the vertices around the
+/// pivot), stays under this many (milliseconds); denser ones by plain minimum degree, whose
+/// work does not grow with the square of the degrees.
 const MIN_FILL_BUDGET: usize = 20_000_000;
 
 impl Plan {
@@ -121,16 +121,41 @@ impl Plan {
             .zip(&eqs.cb)
             .map(|(k, c)| !(k.is_zero() && c.is_zero()))
             .collect();
-        Plan::with_rhs(&eqs.pattern(), &rhs)
+        Plan::for_graph(&eqs.adjacency(), &rhs)
     }
 
     /// [`Plan::new`] for right-hand sides that may be nonzero only where `rhs` (original
     /// indices) is true.
     pub fn with_rhs(pattern: &[Vec<bool>], rhs: &[bool]) -> Plan {
-        let n = pattern.len();
-        let graph = EliminationGraph::new(pattern);
-        let degree_sq: usize = (0..n).map(|v| graph.neighbours(v).len().pow(2)).sum();
-        let order = if n.saturating_mul(degree_sq + n) <= MIN_FILL_BUDGET {
+        let adjacency: Vec<Vec<usize>> = pattern
+            .iter()
+            .enumerate()
+            .map(|(i, row)| {
+                let mut nbrs: BTreeSet<usize> = BTreeSet::new();
+                for (j, _) in row.iter().enumerate().filter(|(j, nz)| **nz && *j != i) {
+                    nbrs.insert(j);
+                }
+                for (j, other) in pattern.iter().enumerate() {
+                    if j != i && other[i] {
+                        nbrs.insert(j);
+                    }
+                }
+                nbrs.into_iter().collect()
+            })
+            .collect();
+        Plan::for_graph(&adjacency, rhs)
+    }
+
+    /// The plan of the symmetric pattern whose off-diagonal nonzeros are `adjacency` (each
+    /// unknown's neighbours; the diagonal is always kept), for right-hand sides nonzero only
+    /// where `rhs` is true. Time and memory grow with the factor's nonzeros (times log n).
+    pub fn for_graph(adjacency: &[Vec<usize>], rhs: &[bool]) -> Plan {
+        let n = adjacency.len();
+        let graph = EliminationGraph::new(adjacency);
+        let degrees = (0..n).map(|v| graph.adj[v].len());
+        let degree_sq: usize = degrees.clone().map(|d| d * d).sum();
+        let max_degree = degrees.max().unwrap_or(0);
+        let order = if degree_sq.saturating_mul(max_degree * max_degree) <= MIN_FILL_BUDGET {
             min_fill_low_height(graph)
         } else {
             minimum_degree(graph)
@@ -142,8 +167,8 @@ impl Plan {
         // The permuted lower pattern by column (the rows below the diagonal, ascending), then
         // the symbolic elimination that adds the fill: sparse, O(nonzeros of the factor).
         let mut below: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); n];
-        for (i, row) in pattern.iter().enumerate() {
-            for (j, _) in row.iter().enumerate().filter(|(_, nz)| **nz) {
+        for (i, nbrs) in adjacency.iter().enumerate() {
+            for &j in nbrs {
                 let (pi, pj) = (pos[i], pos[j]);
                 if pi != pj {
                     below[pi.min(pj)].insert(pi.max(pj));
@@ -225,17 +250,25 @@ impl Plan {
 struct EliminationGraph {
     /// Each vertex's remaining neighbours (eliminated ones are removed), ascending.
     adj: Vec<BTreeSet<usize>>,
-    done: Vec<bool>,
     /// The level each remaining pivot would get if eliminated now, minus one.
     waits: Vec<usize>,
 }
 
+/// Which vertices' keys an elimination can change.
+#[derive(Clone, Copy)]
+enum Reach {
+    /// The pivot's neighbours (their degrees and waits change).
+    Neighbours,
+    /// Also their neighbours (whose fill counts edges among vertices that gained some).
+    Second,
+}
+
 impl EliminationGraph {
-    fn new(pattern: &[Vec<bool>]) -> EliminationGraph {
-        let n = pattern.len();
+    fn new(adjacency: &[Vec<usize>]) -> EliminationGraph {
+        let n = adjacency.len();
         let mut adj = vec![BTreeSet::new(); n];
-        for (i, row) in pattern.iter().enumerate() {
-            for (j, _) in row.iter().enumerate().filter(|(_, nz)| **nz) {
+        for (i, nbrs) in adjacency.iter().enumerate() {
+            for &j in nbrs {
                 if i != j {
                     adj[i].insert(j);
                     adj[j].insert(i);
@@ -244,18 +277,13 @@ impl EliminationGraph {
         }
         EliminationGraph {
             adj,
-            done: vec![false; n],
             waits: vec![0; n],
         }
     }
 
-    fn neighbours(&self, v: usize) -> Vec<usize> {
-        self.adj[v].iter().copied().collect()
-    }
-
     /// Edges eliminating `v` would add.
     fn fill(&self, v: usize) -> usize {
-        let nbrs = self.neighbours(v);
+        let nbrs: Vec<usize> = self.adj[v].iter().copied().collect();
         nbrs.iter()
             .enumerate()
             .map(|(a, &x)| {
@@ -267,8 +295,9 @@ impl EliminationGraph {
             .sum()
     }
 
-    fn eliminate(&mut self, v: usize) {
-        let nbrs = self.neighbours(v);
+    /// Eliminates `v`; returns its neighbours.
+    fn eliminate(&mut self, v: usize) -> Vec<usize> {
+        let nbrs: Vec<usize> = std::mem::take(&mut self.adj[v]).into_iter().collect();
         for &a in &nbrs {
             self.waits[a] = self.waits[a].max(self.waits[v] + 1);
             for &b in &nbrs {
@@ -278,21 +307,46 @@ impl EliminationGraph {
             }
             self.adj[a].remove(&v);
         }
-        self.adj[v].clear();
-        self.done[v] = true;
+        nbrs
     }
 
-    /// Eliminates every vertex, each time the remaining one of least `key`
-    /// (the first of equal keys, so the order is deterministic).
-    fn order_by<K: Ord>(mut self, key: impl Fn(&EliminationGraph, usize) -> K) -> Vec<usize> {
+    /// Eliminates every vertex, each time the remaining one of least `key` (the lowest index
+    /// of equal keys, so the order is deterministic). The keys live in an ordered set and
+    /// only those an elimination can change (`reach`) are recomputed, so the work follows
+    /// the graph's edges rather than n per step.
+    fn order_by<K: Ord + Clone>(
+        mut self,
+        reach: Reach,
+        key: impl Fn(&EliminationGraph, usize) -> K,
+    ) -> Vec<usize> {
         let n = self.adj.len();
+        let mut keys: Vec<K> = (0..n).map(|v| key(&self, v)).collect();
+        let mut queue: BTreeSet<(K, usize)> = keys
+            .iter()
+            .cloned()
+            .enumerate()
+            .map(|(v, k)| (k, v))
+            .collect();
+        let mut done = vec![false; n];
         let mut order = Vec::with_capacity(n);
-        while let Some(v) = (0..n)
-            .filter(|&i| !self.done[i])
-            .min_by_key(|&i| key(&self, i))
-        {
-            self.eliminate(v);
+        while let Some((_, v)) = queue.pop_first() {
+            done[v] = true;
             order.push(v);
+            let nbrs = self.eliminate(v);
+            let mut touched: BTreeSet<usize> = nbrs.iter().copied().collect();
+            if let Reach::Second = reach {
+                for &a in &nbrs {
+                    touched.extend(self.adj[a].iter().copied());
+                }
+            }
+            for u in touched.into_iter().filter(|&u| !done[u]) {
+                let new = key(&self, u);
+                if new != keys[u] {
+                    queue.remove(&(keys[u].clone(), u));
+                    queue.insert((new.clone(), u));
+                    keys[u] = new;
+                }
+            }
         }
         order
     }
@@ -306,12 +360,14 @@ impl EliminationGraph {
 /// degree alone builds, at the same (zero) fill; independent frequencies are
 /// latency-bound exactly on that chain.
 fn min_fill_low_height(graph: EliminationGraph) -> Vec<usize> {
-    graph.order_by(|g, v| (g.fill(v), g.waits[v], g.neighbours(v).len()))
+    graph.order_by(Reach::Second, |g, v| {
+        (g.fill(v), g.waits[v], g.adj[v].len())
+    })
 }
 
 /// Greedy minimum-degree ordering (ties by index).
 fn minimum_degree(graph: EliminationGraph) -> Vec<usize> {
-    graph.order_by(|g, v| g.neighbours(v).len())
+    graph.order_by(Reach::Neighbours, |g, v| g.adj[v].len())
 }
 
 #[cfg(test)]
@@ -389,7 +445,14 @@ mod tests {
         let plan = Plan::new(&pattern);
         assert_eq!((plan.fill, plan.height), (0, 4));
         assert_eq!(plan.order, [0, 6, 1, 5, 2, 4, 3]);
-        let by_degree = minimum_degree(EliminationGraph::new(&pattern));
+        let adjacency: Vec<Vec<usize>> = (0..7)
+            .map(|i: usize| {
+                (0..7)
+                    .filter(|&j: &usize| j != i && i.abs_diff(j) <= 1)
+                    .collect()
+            })
+            .collect();
+        let by_degree = minimum_degree(EliminationGraph::new(&adjacency));
         assert_eq!(by_degree, [0, 1, 2, 3, 4, 5, 6]);
     }
 

@@ -139,6 +139,8 @@ impl Builder {
 #[derive(Clone, Debug)]
 pub struct EquationsTape {
     tape: Tape,
+    /// The matrices' patterns, to lay their values on.
+    patterns: [crate::SymSparse<()>; 3],
     n: usize,
     n_outputs: usize,
     output_offsets: Vec<f64>,
@@ -149,10 +151,10 @@ impl EquationsTape {
     pub fn new(eqs: &Equations) -> EquationsTape {
         let entries = eqs
             .m
+            .values()
             .iter()
-            .flatten()
-            .chain(eqs.c.iter().flatten())
-            .chain(eqs.k.iter().flatten())
+            .chain(eqs.c.values())
+            .chain(eqs.k.values())
             .chain(&eqs.kb)
             .chain(&eqs.cb)
             .chain([&eqs.kbb, &eqs.cbb, &eqs.mbb])
@@ -160,6 +162,7 @@ impl EquationsTape {
             .chain(eqs.force.k.iter().chain(&eqs.force.c).chain(&eqs.force.m));
         EquationsTape {
             tape: Tape::new(entries),
+            patterns: [&eqs.m, &eqs.c, &eqs.k].map(|mat| mat.map(|_| ())),
             n: eqs.n(),
             n_outputs: eqs.outputs.len(),
             output_offsets: eqs.output_offsets.clone(),
@@ -177,7 +180,10 @@ impl EquationsTape {
             rest = tail;
             head.to_vec()
         };
-        let (m, c, k) = (take(n * n), take(n * n), take(n * n));
+        let [pm, pc, pk] = &self.patterns;
+        let m = pm.with_values(take(pm.stored()));
+        let c = pc.with_values(take(pc.stored()));
+        let k = pk.with_values(take(pk.stored()));
         let (kb, cb) = (take(n), take(n));
         let own = take(3);
         Evaluated {

@@ -90,6 +90,23 @@ pub fn statically_unstable(model: &Model, lowest: f64, scale: f64) -> Diagnostic
     )
 }
 
+/// W0201 at the model's name from the signs of a factor of the stiffness: K has `count`
+/// negative eigenvalues (by Sylvester's law of inertia), so a static deflection grows — what a
+/// large model's check can say without its eigenvalues.
+pub fn negative_stiffness(model: &Model, count: usize) -> Diagnostic {
+    let what = if count == 1 {
+        "a negative eigenvalue".to_string()
+    } else {
+        format!("{count} negative eigenvalues")
+    };
+    unstable_because(
+        model,
+        format!(
+            "these values: its stiffness matrix has {what} (counted from the signs of its LDLᵀ factor), so a static deflection grows and the frequency response is not a steady state"
+        ),
+    )
+}
+
 /// W0201 at the model's name: a free motion grows as exp(`growth_rate` t) (1/s), oscillating
 /// at `freq_hz` (0 for a divergence), so its frequency response is not a steady state.
 pub fn unstable(model: &Model, growth_rate: f64, freq_hz: f64) -> Diagnostic {

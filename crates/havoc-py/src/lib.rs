@@ -443,9 +443,9 @@ impl Model {
             PyArray2::from_vec2(py, &rows).map_err(|e| PyValueError::new_err(e.to_string()))
         };
         let out = PyDict::new(py);
-        out.set_item("M", square(&e.m)?)?;
-        out.set_item("C", square(&e.c)?)?;
-        out.set_item("K", square(&e.k)?)?;
+        out.set_item("M", square(&e.m.to_dense())?)?;
+        out.set_item("C", square(&e.c.to_dense())?)?;
+        out.set_item("K", square(&e.k.to_dense())?)?;
         out.set_item("kb", e.kb.clone().into_pyarray(py))?;
         out.set_item("cb", e.cb.clone().into_pyarray(py))?;
         out.set_item("kbb", e.kbb)?;

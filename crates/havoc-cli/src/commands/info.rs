@@ -40,7 +40,7 @@ fn json_info(l: &Loaded, out: &mut dyn Write) -> Result<(), Failure> {
         .dofs
         .iter()
         .enumerate()
-        .map(|(i, d)| json!({"name": d.name, "kind": dof_kind(model, &d.kind), "mass": num.m[i * num.n + i]}))
+        .map(|(i, d)| json!({"name": d.name, "kind": dof_kind(model, &d.kind), "mass": num.m.at(i, i)}))
         .collect();
     let carried: Vec<_> = model
         .input_masses
@@ -116,7 +116,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     writeln!(out, "\nDOFs ({}):", model.dofs.len())?;
     for (i, d) in model.dofs.iter().enumerate() {
         let what = dof_kind(model, &d.kind);
-        let mass = num.m[i * num.n + i];
+        let mass = num.m.at(i, i);
         let unit = if matches!(d.kind, DofKind::BodyRot(_)) {
             "kg*m^2"
         } else {

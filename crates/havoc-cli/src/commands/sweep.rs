@@ -334,7 +334,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     let (mut ill, mut worst) = (0usize, (0.0f64, 0.0f64));
     // A motion relative to the input is formed as its ratio less 1: where it is tiny against
     // the input's own motion (far below the first resonance) that difference loses digits.
-    let offsets = sweep.solver.system.output_offsets.clone();
+    let offsets = sweep.solver.system().output_offsets.clone();
     let mut cancelled: Vec<(String, usize, f64)> = Vec::new();
     sweep.for_each(|solver, f, values| {
         let kappa = solver.condition_estimate(2.0 * std::f64::consts::PI * f);

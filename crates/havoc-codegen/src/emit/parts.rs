@@ -82,9 +82,9 @@ impl Parts {
             .collect();
 
         // Dense matrices for modal and time-domain work.
-        let mat = |m: &Vec<Vec<Expr>>| {
-            let rows = m.iter().map(|row| {
-                let cells = row.iter().map(|e| expr(e, names));
+        let mat = |m: &havoc_model::SymSparse<Expr>| {
+            let rows = (0..m.n()).map(|i| {
+                let cells = (0..m.n()).map(|j| expr(&m.at(i, j), names));
                 quote!([#(#cells),*])
             });
             quote!([#(#rows),*])
@@ -97,9 +97,9 @@ impl Parts {
         let mbb_tok = expr(&eqs.mbb, names);
 
         // ω-independent, packed values of the plan's slots.
-        let slot_entry = |mat: &Vec<Vec<Expr>>, s: usize| -> Expr {
+        let slot_entry = |mat: &havoc_model::SymSparse<Expr>, s: usize| -> Expr {
             let (r, c) = plan.slots[s];
-            mat[plan.order[r]][plan.order[c]].clone()
+            mat.at(plan.order[r], plan.order[c])
         };
         let slot_k: Vec<Expr> = (0..plan.slots.len())
             .map(|s| slot_entry(&eqs.k, s))

@@ -24,8 +24,13 @@ mod massless;
 mod outputs;
 mod parameters;
 
-/// The most DOFs a model may have (the derivation builds dense (n+1)² tables).
-pub const MAX_DOFS: usize = 2000;
+/// The most DOFs a model may have. The equations are stored sparse, so memory grows with the
+/// model's entries: this bounds it at a few hundred MB (a 10,000-DOF chain peaks near 40 MB).
+pub const MAX_DOFS: usize = 100_000;
+
+/// The most output coefficients (outputs × DOFs) a model may have: each output is a dense row
+/// over the DOFs, so this is what bounds the memory of many outputs on a large model.
+pub const MAX_OUTPUT_COEFFICIENTS: usize = 10_000_000;
 
 /// Names that cannot be declared.
 const RESERVED: &[&str] = &["ground", "pi", "x", "y", "rot"];
@@ -216,12 +221,30 @@ pub fn check(lineage: &[(usize, &ast::ModelDecl)]) -> Result<Model, Vec<Diagnost
             Diagnostic::error(
                 Code::TooLarge,
                 format!(
-                    "model `{}` has {} DOFs; havoc's dense derivation handles at most {MAX_DOFS}",
+                    "model `{}` has {} DOFs; havoc handles at most {MAX_DOFS}",
                     leaf.name.text,
                     cx.dofs.len()
                 ),
                 leaf.name.span,
             )
+            .in_file(file),
+        );
+    } else if model_outputs.len().saturating_mul(cx.dofs.len()) > MAX_OUTPUT_COEFFICIENTS {
+        let file = lineage.last().map_or(0, |l| l.0);
+        cx.errors.push(
+            Diagnostic::error(
+                Code::TooLarge,
+                format!(
+                    "model `{}` has {} outputs over {} DOFs: {} output coefficients, more than \
+                     the {MAX_OUTPUT_COEFFICIENTS} havoc keeps (each output is a row over every DOF)",
+                    leaf.name.text,
+                    model_outputs.len(),
+                    cx.dofs.len(),
+                    model_outputs.len() * cx.dofs.len()
+                ),
+                leaf.name.span,
+            )
+            .with_help("declare fewer outputs, or split the model")
             .in_file(file),
         );
     }

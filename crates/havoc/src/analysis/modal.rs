@@ -43,15 +43,15 @@ pub struct UndampedModes {
     pub shapes: DMatrix<f64>,
 }
 
-fn matrix(n: usize, data: &[f64]) -> DMatrix<f64> {
-    DMatrix::from_row_slice(n, n, data)
+fn matrix(data: &havoc_model::SymSparse<f64>) -> DMatrix<f64> {
+    DMatrix::from_row_slice(data.n(), data.n(), &data.to_dense())
 }
 
 /// Computes the undamped modes; `massless[i]` marks junction nodes.
 pub fn undamped_modes(sys: &Evaluated, massless: &[bool]) -> Result<UndampedModes, ModalError> {
     let n = sys.n;
-    let k = matrix(n, &sys.k);
-    let m = matrix(n, &sys.m);
+    let k = matrix(&sys.k);
+    let m = matrix(&sys.m);
     let massive: Vec<usize> = (0..n).filter(|&i| !massless[i]).collect();
     let nodes: Vec<usize> = (0..n).filter(|&i| massless[i]).collect();
     if massive.is_empty() {
@@ -140,7 +140,7 @@ pub fn instability(sys: &Evaluated, massless: &[bool]) -> Result<Option<Unstable
     // With symmetric M, C ≥ 0 and K, a free motion can grow only if K has a negative
     // eigenvalue (Kelvin–Tait–Chetaev): a Cholesky factor of K proves stability at a fraction
     // of the eigenvalue problem's cost, which matters where thousands of designs are checked.
-    let k = matrix(sys.n, &sys.k);
+    let k = matrix(&sys.k);
     if nalgebra::Cholesky::new(k).is_some() {
         return Ok(None);
     }
@@ -159,16 +159,86 @@ pub fn instability(sys: &Evaluated, massless: &[bool]) -> Result<Option<Unstable
         }))
 }
 
+/// What a sparse LDLᵀ factor of K says about its eigenvalues' signs (Sylvester's law of
+/// inertia: D has as many negative entries as K has negative eigenvalues).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StiffnessInertia {
+    /// Every pivot positive: K is positive definite, so no free motion grows.
+    PositiveDefinite,
+    /// This many negative pivots, every pivot clear of zero: K has this many negative
+    /// eigenvalues, so a static deflection grows.
+    Negative(usize),
+    /// A pivot too small to trust (K singular or nearly so, as for a model free along some
+    /// direction): the factor cannot tell.
+    Undecided,
+}
+
+/// K's inertia from an LDLᵀ factor along the elimination plan of Z's pattern (which holds
+/// K's), without pivoting: O(nonzeros of the factor), where the eigenvalues cost O(n³). A
+/// pivot is trusted under the same test as the frequency solves'.
+pub fn stiffness_inertia(
+    plan: &havoc_model::plan::Plan,
+    k: &havoc_model::SymSparse<f64>,
+) -> StiffnessInertia {
+    let mut work: Vec<f64> = plan
+        .slots
+        .iter()
+        .map(|&(r, c)| k.at(plan.order[r], plan.order[c]))
+        .collect();
+    let scale_sq: Vec<f64> = (0..plan.n)
+        .map(|col| {
+            plan.columns[col]
+                .iter()
+                .map(|&(_, s)| work[s] * work[s])
+                .sum::<f64>()
+                + work[plan.diag[col]].powi(2)
+        })
+        .collect();
+    let mut negative = 0;
+    for col in 0..plan.n {
+        let d = work[plan.diag[col]];
+        if !havoc_core::pivot_ok(num_complex::Complex64::new(d, 0.0), scale_sq[col]) {
+            return StiffnessInertia::Undecided;
+        }
+        if d < 0.0 {
+            negative += 1;
+        }
+        for (ik, row_updates) in &plan.updates[col] {
+            let l = work[*ik] / d;
+            for &(ij, jk) in row_updates {
+                work[ij] -= l * work[jk];
+            }
+        }
+        for &(_, s) in &plan.columns[col] {
+            work[s] /= d;
+        }
+    }
+    if negative == 0 {
+        StiffnessInertia::PositiveDefinite
+    } else {
+        StiffnessInertia::Negative(negative)
+    }
+}
+
 /// W0201 at the model's name where it is unstable at `values` ([`instability`], from the
-/// eigenvalues of the whole system); None where it is stable, where the eigenvalues cannot be
-/// computed (the caller reports its own errors), and above [`STABILITY_CHECK_MAX_DOFS`].
+/// eigenvalues of the whole system, up to [`STABILITY_CHECK_MAX_DOFS`]; above, from K's
+/// inertia by [`stiffness_inertia`]); None where it is stable, where the eigenvalues cannot be
+/// computed (the caller reports its own errors), and above the limit where K's factor cannot
+/// tell.
 pub fn instability_warning(
     model: &havoc_model::Model,
     eqs: &havoc_model::Equations,
     values: &[f64],
 ) -> Option<havoc_model::Diagnostic> {
     if eqs.n() > STABILITY_CHECK_MAX_DOFS {
-        return None;
+        let plan = havoc_model::plan::Plan::for_equations(eqs);
+        let k = eqs.k.map(|e| e.eval(values));
+        return match stiffness_inertia(&plan, &k) {
+            StiffnessInertia::Negative(count) => {
+                Some(havoc_model::warnings::negative_stiffness(model, count))
+            }
+            StiffnessInertia::PositiveDefinite | StiffnessInertia::Undecided => None,
+        };
     }
     let u = instability(&eqs.evaluate(values), &eqs.massless).ok()??;
     Some(havoc_model::warnings::unstable(

@@ -7,11 +7,13 @@
 //! ([`havoc_model::ForceRow`]) over y = (x, 1), moves by Σⱼ dfⱼ/dp yⱼ + Σⱼ fⱼ dxⱼ/dp. The
 //! derivatives of every entry come from the symbolic derivation.
 
+use std::collections::BTreeMap;
+
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
 use havoc_model::expr::Expr;
-use havoc_model::{Equations, Evaluated};
+use havoc_model::{Equations, Evaluated, SymSparse};
 
 /// The symbolic derivatives of the equations with respect to some parameters.
 pub struct SymbolicDerivatives {
@@ -21,9 +23,9 @@ pub struct SymbolicDerivatives {
 }
 
 struct Derived {
-    m: Vec<Expr>,
-    c: Vec<Expr>,
-    k: Vec<Expr>,
+    m: SymSparse<Expr>,
+    c: SymSparse<Expr>,
+    k: SymSparse<Expr>,
     kb: Vec<Expr>,
     cb: Vec<Expr>,
     outputs: Vec<Expr>,
@@ -35,7 +37,7 @@ struct Derived {
 impl SymbolicDerivatives {
     /// Differentiates every entry of `eqs` with respect to each of `params`.
     pub fn new(eqs: &Equations, params: &[usize]) -> SymbolicDerivatives {
-        let flat = |m: &Vec<Vec<Expr>>, p: usize| m.iter().flatten().map(|e| e.diff(p)).collect();
+        let flat = |m: &SymSparse<Expr>, p: usize| m.map(|e| e.diff(p));
         let per_param = params
             .iter()
             .map(|&p| Derived {
@@ -118,16 +120,27 @@ struct NumericDerived {
 impl SymbolicDerivatives {
     /// The equations and these derivatives at `values`.
     pub fn evaluate(&self, eqs: &Equations, values: &[f64]) -> EvaluatedDerivatives {
-        let n = eqs.n();
         let ev = |e: &[Expr]| -> Vec<f64> { e.iter().map(|x| x.eval(values)).collect() };
         let per_param = self
             .per_param
             .iter()
             .map(|d| {
-                let (dm, dc, dk) = (ev(&d.m), ev(&d.c), ev(&d.k));
-                let dz = (0..n * n)
-                    .filter(|&e| dk[e] != 0.0 || dm[e] != 0.0 || dc[e] != 0.0)
-                    .map(|e| (e / n, e % n, dk[e], dm[e], dc[e]))
+                // dZ/dp's entries in row-major order (both triangles), as the right-hand
+                // side accumulates them.
+                let mut entries: BTreeMap<(usize, usize), [f64; 3]> = BTreeMap::new();
+                for (which, mat) in [&d.k, &d.m, &d.c].into_iter().enumerate() {
+                    for (i, j, e) in mat.upper() {
+                        let v = e.eval(values);
+                        entries.entry((i, j)).or_default()[which] = v;
+                        if i != j {
+                            entries.entry((j, i)).or_default()[which] = v;
+                        }
+                    }
+                }
+                let dz = entries
+                    .into_iter()
+                    .filter(|(_, v)| v.iter().any(|&x| x != 0.0))
+                    .map(|((i, j), [dk, dm, dc])| (i, j, dk, dm, dc))
                     .collect();
                 NumericDerived {
                     dz,
@@ -155,8 +168,8 @@ impl EvaluatedDerivatives {
         let n = num.n;
         let z = DMatrix::from_fn(n, n, |i, j| {
             Complex64::new(
-                num.k[i * n + j] - omega * omega * num.m[i * n + j],
-                omega * num.c[i * n + j],
+                num.k.at(i, j) - omega * omega * num.m.at(i, j),
+                omega * num.c.at(i, j),
             )
         });
         let lu = z.lu();

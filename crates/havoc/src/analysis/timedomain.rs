@@ -131,9 +131,9 @@ impl StateSpace {
     /// Builds the state-space form; `massless[i]` marks junction nodes.
     pub fn new(sys: &Evaluated, massless: &[bool]) -> Result<StateSpace, ModalError> {
         let n = sys.n;
-        let m = DMatrix::from_row_slice(n, n, &sys.m);
-        let c = DMatrix::from_row_slice(n, n, &sys.c);
-        let k = DMatrix::from_row_slice(n, n, &sys.k);
+        let m = DMatrix::from_row_slice(n, n, &sys.m.to_dense());
+        let c = DMatrix::from_row_slice(n, n, &sys.c.to_dense());
+        let k = DMatrix::from_row_slice(n, n, &sys.k.to_dense());
         let massive: Vec<usize> = (0..n).filter(|&i| !massless[i]).collect();
         let nodes: Vec<usize> = (0..n).filter(|&i| massless[i]).collect();
         let (nm, nn) = (massive.len(), nodes.len());

@@ -257,11 +257,7 @@ pub fn den_hartog(
     // Drop the (now free) absorber DOF.
     let keep: Vec<usize> = (0..num.n).filter(|&i| i != abs.dof).collect();
     let n = keep.len();
-    let pick = |m: &[f64]| -> Vec<f64> {
-        keep.iter()
-            .flat_map(|&i| keep.iter().map(move |&j| m[i * num.n + j]))
-            .collect()
-    };
+    let pick = |m: &havoc_model::SymSparse<f64>| m.restricted(&keep);
     let reduced = havoc_model::Evaluated {
         n,
         m: pick(&num.m),

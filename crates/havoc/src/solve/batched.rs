@@ -71,7 +71,6 @@ struct Pass<'a> {
 struct Scratch<S: Simd> {
     a: Vec<CLanes<S>>,
     floors: Vec<S::f64s>,
-    recips: Vec<CLanes<S>>,
     y: Vec<CLanes<S>>,
     outputs: Vec<CLanes<S>>,
 }
@@ -86,7 +85,6 @@ impl WithSimd for Pass<'_> {
         let mut scratch = Scratch::<S> {
             a: vec![zero; slots],
             floors: vec![ln::splat(simd, 0.0); n],
-            recips: vec![zero; n],
             y: vec![zero; n],
             outputs: vec![zero; self.n_out],
         };
@@ -110,7 +108,10 @@ impl WithSimd for Pass<'_> {
 }
 
 /// The outputs at one batch of frequencies into `out` (`redo` set for the
-/// lanes the scalar path must solve); the same steps as the scalar solver.
+/// lanes the scalar path must solve); the same arithmetic as the scalar solver, in the
+/// program's order: column by column, Z's entries are set where the column's updates first
+/// need them, the column is factored and its forward substitution done, then one backward
+/// pass.
 #[inline(always)]
 fn solve_batch<S: Simd>(
     simd: S,
@@ -120,68 +121,73 @@ fn solve_batch<S: Simd>(
     out: &mut [Complex64],
     redo: &mut [bool],
 ) {
-    let plan = &**s.plan();
-    let (n, sys) = (s.n(), &s.system);
+    let program = s.program();
+    let n = s.n();
     let (zk, zm, zc) = s.slot_values();
     let Scratch {
         a,
         floors,
-        recips,
         y,
         outputs,
     } = scratch;
     let w2 = ln::mul(simd, w, w);
-    // Z(ω) on the plan's slots, and each column's squared scale before
-    // elimination for the pivot test (as the scalar factorisation).
-    for (i, entry) in a.iter_mut().enumerate() {
-        *entry = CLanes::new(
-            ln::k_minus_xm(simd, zk[i], zm[i], w2),
-            ln::scale(simd, w, zc[i]),
-        );
-    }
-    for (k, floor) in floors.iter_mut().enumerate() {
-        let scale = plan.columns[k]
-            .iter()
-            .fold(a[plan.diag[k]].norm_sqr(simd), |acc, &(_, slot)| {
-                simd.add_f64s(acc, a[slot].norm_sqr(simd))
-            });
-        *floor = ln::scale(simd, scale, havoc_core::PIVOT_TOLERANCE_SQ);
-    }
+    let starts = &program.column_start;
     let mut ok = ln::all_ok(simd);
+    let mut ready = 0;
     for k in 0..n {
-        let r = a[plan.diag[k]].recip_checked(simd, floors[k], &mut ok);
-        // The updates use the unscaled column; it is scaled afterwards.
-        for (ik, row_updates) in &plan.updates[k] {
-            let l = a[*ik].mul(simd, &r);
-            for &(ij, jk) in row_updates {
-                let t = a[jk];
-                a[ij].sub_mul(simd, &l, &t);
+        // Z(ω) on the columns this one's updates reach, each column's squared scale before
+        // elimination for the pivot test (as the scalar factorisation), and the right-hand
+        // side there.
+        let reach = program.ready_before[k] as usize;
+        while ready < reach {
+            let slots = starts[ready] as usize..starts[ready + 1] as usize;
+            let mut scale = ln::splat(simd, 0.0);
+            for ((entry, (&k_s, &m_s)), &c_s) in a[slots.clone()]
+                .iter_mut()
+                .zip(zk[slots.clone()].iter().zip(&zm[slots.clone()]))
+                .zip(&zc[slots])
+            {
+                *entry = CLanes::new(ln::k_minus_xm(simd, k_s, m_s, w2), ln::scale(simd, w, c_s));
+                scale = simd.add_f64s(scale, entry.norm_sqr(simd));
             }
+            floors[ready] = ln::scale(simd, scale, havoc_core::PIVOT_TOLERANCE_SQ);
+            let (kb, cb) = program.rhs[ready];
+            y[ready] = CLanes::new(ln::splat(simd, kb), ln::scale(simd, w, cb));
+            ready += 1;
         }
-        for &(_, slot) in &plan.columns[k] {
-            a[slot].mul_assign(simd, &r);
+        let diag = starts[k] as usize;
+        let end = starts[k + 1] as usize;
+        let r = a[diag].recip_checked(simd, floors[k], &mut ok);
+        // The updates use the unscaled column; it is scaled afterwards.
+        let targets = &program.targets
+            [program.target_start[k] as usize..program.target_start[k + 1] as usize];
+        let mut next = 0;
+        for row in 0..end - diag - 1 {
+            let l = a[diag + 1 + row].mul(simd, &r);
+            for (b, &target) in targets[next..next + row + 1].iter().enumerate() {
+                let t = a[diag + 1 + b];
+                a[target as usize].sub_mul(simd, &l, &t);
+            }
+            next += row + 1;
         }
-        recips[k] = r;
-    }
-    // L y = b, D, Lᵀ x = y, in the plan's order.
-    for (yk, &i) in y.iter_mut().zip(&plan.order) {
-        *yk = CLanes::new(ln::splat(simd, sys.kb[i]), ln::scale(simd, w, sys.cb[i]));
-    }
-    let steps = &plan.substitution;
-    for (k, forward) in steps.forward.iter().enumerate() {
+        for entry in &mut a[diag + 1..end] {
+            entry.mul_assign(simd, &r);
+        }
+        // L y = b: column k's share, now that y_k and the column are final; then y_k ← y_k/d_k.
         let yk = y[k];
-        for &(i, slot) in forward {
-            y[i].sub_mul(simd, &a[slot], &yk);
+        for &[i, slot] in &program.forward
+            [program.forward_start[k] as usize..program.forward_start[k + 1] as usize]
+        {
+            y[i as usize].sub_mul(simd, &a[slot as usize], &yk);
+        }
+        if program.scaled[k] {
+            y[k].mul_assign(simd, &r);
         }
     }
-    for ((yk, r), &scaled) in y.iter_mut().zip(recips.iter()).zip(&steps.scaled) {
-        if scaled {
-            yk.mul_assign(simd, r);
-        }
-    }
-    for &(k, i, slot) in &steps.backward {
-        let yi = y[i];
-        y[k].sub_mul(simd, &a[slot], &yi);
+    // Lᵀ x = y, in the plan's order.
+    for &[k, i, slot] in &program.backward {
+        let yi = y[i as usize];
+        y[k as usize].sub_mul(simd, &a[slot as usize], &yi);
     }
     // As the scalar solve, every DOF must be finite, not only those the
     // outputs combine (|x|² overflowing sends a finite lane to it as well).
@@ -190,13 +196,11 @@ fn solve_batch<S: Simd>(
         ok = simd.and_m64s(ok, simd.less_than_f64s(yk.norm_sqr(simd), infinity));
     }
     let n_out = outputs.len();
+    let sys = s.system();
     for (o, value) in outputs.iter_mut().enumerate() {
-        let coefficients = &sys.outputs[o * n..(o + 1) * n];
         *value = CLanes::zero(simd);
-        for (k, &i) in plan.order.iter().enumerate() {
-            if coefficients[i] != 0.0 {
-                value.add_scaled(simd, &y[k], coefficients[i]);
-            }
+        for &(k, coefficient) in &program.output_terms[o] {
+            value.add_scaled(simd, &y[k as usize], coefficient);
         }
         // The offset of a motion relative to the input, last as in the scalar solve.
         let offset = sys.output_offsets[o];

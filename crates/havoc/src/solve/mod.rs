@@ -5,5 +5,6 @@
 
 pub(crate) mod batched;
 pub mod family;
+mod program;
 pub mod solver;
 pub mod sweep;

@@ -7,6 +7,7 @@ use num_complex::Complex64;
 use havoc_model::{Equations, Evaluated};
 
 use crate::plan::{Plan, Substitution};
+use crate::solve::program::Program;
 
 /// Why a frequency point could not be solved: havoc-core's, shared by every back end.
 pub use havoc_core::SolveError;
@@ -34,12 +35,16 @@ impl Response {
     }
 }
 
+/// Up to this many DOFs an unsafe pivot falls back to a dense LU; above, to a sparse one,
+/// since a dense Z needs n² memory (1.6 GB at 10,000 DOFs).
+pub const DENSE_FALLBACK_MAX_DOFS: usize = 400;
+
 /// A model evaluated at one parameter set, ready to solve at any frequency.
 #[derive(Clone, Debug)]
 pub struct Solver {
-    /// The numeric matrices (row-major).
-    pub system: Evaluated,
+    system: Evaluated,
     plan: std::sync::Arc<Plan>,
+    program: Program,
     m: Vec<f64>,
     c: Vec<f64>,
     k: Vec<f64>,
@@ -62,15 +67,16 @@ impl Solver {
     /// A solver for evaluated matrices with a plan made for their pattern.
     pub fn with_plan(system: Evaluated, plan: std::sync::Arc<Plan>, n_outputs: usize) -> Solver {
         let n = system.n;
-        let gather = |mat: &[f64]| -> Vec<f64> {
+        let gather = |mat: &havoc_model::SymSparse<f64>| -> Vec<f64> {
             plan.slots
                 .iter()
-                .map(|&(r, c)| mat[plan.order[r] * n + plan.order[c]])
+                .map(|&(r, c)| mat.at(plan.order[r], plan.order[c]))
                 .collect()
         };
         let (m, c, k) = (gather(&system.m), gather(&system.c), gather(&system.k));
         let slots = plan.slots.len();
         Solver {
+            program: Program::new(&plan, &system, n_outputs),
             system,
             m,
             c,
@@ -88,6 +94,16 @@ impl Solver {
     /// The shared plan.
     pub fn plan(&self) -> &std::sync::Arc<Plan> {
         &self.plan
+    }
+
+    /// The numeric equations it solves.
+    pub fn system(&self) -> &Evaluated {
+        &self.system
+    }
+
+    /// The plan laid out for the batched walk.
+    pub(crate) fn program(&self) -> &Program {
+        &self.program
     }
 
     /// K, M and C on the plan's slots (the order of [`Plan::slots`]).
@@ -175,7 +191,7 @@ impl Solver {
         }
         if !self.factor(omega) {
             self.fallbacks += 1;
-            return self.solve_dense(omega, x);
+            return self.solve_pivoted(omega, x);
         }
         let n = self.n();
         let mut y = std::mem::take(&mut self.rhs);
@@ -214,8 +230,8 @@ impl Solver {
         let s = &self.system;
         DMatrix::from_fn(n, n, |i, j| {
             Complex64::new(
-                s.k[i * n + j] - omega * omega * s.m[i * n + j],
-                omega * s.c[i * n + j],
+                s.k.at(i, j) - omega * omega * s.m.at(i, j),
+                omega * s.c.at(i, j),
             )
         })
     }
@@ -227,51 +243,88 @@ impl Solver {
         let n = self.n();
         let z_norm = self.sparse_one_norm(omega);
         if !self.factor(omega) {
-            let z = self.dense_z(omega);
-            return match z.try_inverse() {
-                Some(inv) => z_norm * one_norm(&inv),
-                None => f64::INFINITY,
+            if n <= DENSE_FALLBACK_MAX_DOFS {
+                let z = self.dense_z(omega);
+                return match z.try_inverse() {
+                    Some(inv) => z_norm * one_norm(&inv),
+                    None => f64::INFINITY,
+                };
+            }
+            return match self.sparse_lu(omega) {
+                Ok(lu) => z_norm * hager_inverse_norm(n, |v| lu.solve_in_place(v)),
+                Err(_) => f64::INFINITY,
             };
         }
         // Vectors in the plan's order: the norms do not depend on it.
         let plan = std::sync::Arc::clone(&self.plan);
         let general = &plan.general_substitution;
-        let mut x = vec![Complex64::new(1.0 / n as f64, 0.0); n];
-        let mut estimate = 0.0;
-        for _ in 0..5 {
-            let mut y = x.clone();
-            self.substitute(general, &mut y);
-            estimate = y.iter().map(|v| v.norm()).sum::<f64>();
-            // ξ = sign(y); z = Z⁻ᴴ ξ = conj(Z⁻¹ conj ξ), Z being complex symmetric.
-            let mut z: Vec<Complex64> = y
-                .iter()
-                .map(|v| {
-                    if v.norm() > 0.0 {
-                        (v / v.norm()).conj()
-                    } else {
-                        Complex64::new(1.0, 0.0)
-                    }
-                })
-                .collect();
-            self.substitute(general, &mut z);
-            let z: Vec<Complex64> = z.iter().map(|v| v.conj()).collect();
-            let (j, zmax) = z
-                .iter()
-                .enumerate()
-                .map(|(i, v)| (i, v.norm()))
-                .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
-            let ztx: f64 = z.iter().zip(&x).map(|(a, b)| (a.conj() * b).re).sum();
-            if zmax <= ztx {
-                break;
-            }
-            x = vec![Complex64::new(0.0, 0.0); n];
-            x[j] = Complex64::new(1.0, 0.0);
-        }
-        z_norm * estimate
+        z_norm * hager_inverse_norm(n, |v| self.substitute(general, v))
     }
 
-    /// Dense LU with partial pivoting: the reference solve and the fallback
-    /// when a pivot of the plan is unsafe.
+    /// The solve when a pivot of the plan is unsafe: [`Solver::solve_dense`] up to
+    /// [`DENSE_FALLBACK_MAX_DOFS`], a sparse LU with partial pivoting above.
+    fn solve_pivoted(&self, omega: f64, x: &mut [Complex64]) -> Result<(), SolveError> {
+        if self.n() <= DENSE_FALLBACK_MAX_DOFS {
+            return self.solve_dense(omega, x);
+        }
+        let freq_hz = omega / (2.0 * std::f64::consts::PI);
+        let s = &self.system;
+        let b: Vec<Complex64> = (0..self.n())
+            .map(|i| Complex64::new(s.kb[i], omega * s.cb[i]))
+            .collect();
+        let lu = self.sparse_lu(omega)?;
+        x.copy_from_slice(&b);
+        lu.solve_in_place(x);
+        // A singular Z shows as a solution that does not satisfy the equations (or is not
+        // finite); the dense path reads it from the pivots' spread instead.
+        let z_norm = self.sparse_one_norm(omega);
+        let x_norm = x.iter().map(|v| v.norm()).sum::<f64>();
+        let b_norm = b.iter().map(|v| v.norm()).sum::<f64>();
+        let residual = self.sparse_residual_norm(omega, x, &b);
+        if !(x_norm.is_finite() && residual <= 1e-10 * (z_norm * x_norm + b_norm)) {
+            return Err(SolveError::Singular { freq_hz });
+        }
+        Ok(())
+    }
+
+    /// ‖Z x − b‖₁ from the plan's slots.
+    fn sparse_residual_norm(&self, omega: f64, x: &[Complex64], b: &[Complex64]) -> f64 {
+        let order = &self.plan.order;
+        let mut r = b.iter().map(|v| -v).collect::<Vec<_>>();
+        for (s, &(row, col)) in self.plan.slots.iter().enumerate() {
+            let z = Complex64::new(self.k[s] - omega * omega * self.m[s], omega * self.c[s]);
+            let (i, j) = (order[row], order[col]);
+            r[i] += z * x[j];
+            if i != j {
+                r[j] += z * x[i];
+            }
+        }
+        r.iter().map(|v| v.norm()).sum()
+    }
+
+    /// Z(ω) from the plan's slots, factored by faer's sparse LU.
+    fn sparse_lu(&self, omega: f64) -> Result<SparseLu, SolveError> {
+        use faer::sparse::{SparseColMat, Triplet};
+        let singular = SolveError::singular_at(omega);
+        let order = &self.plan.order;
+        let mut triplets = Vec::with_capacity(2 * self.plan.slots.len());
+        for (s, &(row, col)) in self.plan.slots.iter().enumerate() {
+            let z = Complex64::new(self.k[s] - omega * omega * self.m[s], omega * self.c[s]);
+            let (i, j) = (order[row], order[col]);
+            triplets.push(Triplet::new(i, j, z));
+            if i != j {
+                triplets.push(Triplet::new(j, i, z));
+            }
+        }
+        let z =
+            SparseColMat::<usize, Complex64>::try_new_from_triplets(self.n(), self.n(), &triplets)
+                .map_err(|_| singular.clone())?;
+        let lu = z.sp_lu().map_err(|_| singular)?;
+        Ok(SparseLu { lu })
+    }
+
+    /// Dense LU with partial pivoting: the reference solve, and the fallback when a pivot of
+    /// the plan is unsafe in a model of at most [`DENSE_FALLBACK_MAX_DOFS`].
     pub fn solve_dense(&self, omega: f64, x: &mut [Complex64]) -> Result<(), SolveError> {
         let freq_hz = omega / (2.0 * std::f64::consts::PI);
         let n = self.n();
@@ -368,6 +421,64 @@ impl Solver {
     /// forces into the ground, so nothing cancels at low frequency.
     pub fn input_force_of(&self, omega: f64, dofs: &[Complex64]) -> Complex64 {
         self.system.input_force(omega, dofs)
+    }
+}
+
+/// Hager and Higham's estimate of ‖Z⁻¹‖₁ for a complex symmetric Z of size n, from a
+/// routine that overwrites a vector with Z⁻¹ times it: a few solves, where the inverse would
+/// cost n of them.
+fn hager_inverse_norm(n: usize, mut solve: impl FnMut(&mut [Complex64])) -> f64 {
+    let mut x = vec![Complex64::new(1.0 / n as f64, 0.0); n];
+    let mut estimate = 0.0;
+    for _ in 0..5 {
+        let mut y = x.clone();
+        solve(&mut y);
+        estimate = y.iter().map(|v| v.norm()).sum::<f64>();
+        // ξ = sign(y); z = Z⁻ᴴ ξ = conj(Z⁻¹ conj ξ), Z being complex symmetric.
+        let mut z: Vec<Complex64> = y
+            .iter()
+            .map(|v| {
+                if v.norm() > 0.0 {
+                    (v / v.norm()).conj()
+                } else {
+                    Complex64::new(1.0, 0.0)
+                }
+            })
+            .collect();
+        solve(&mut z);
+        let z: Vec<Complex64> = z.iter().map(|v| v.conj()).collect();
+        let (j, zmax) = z
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (i, v.norm()))
+            .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+        let ztx: f64 = z.iter().zip(&x).map(|(a, b)| (a.conj() * b).re).sum();
+        if zmax <= ztx {
+            break;
+        }
+        x = vec![Complex64::new(0.0, 0.0); n];
+        x[j] = Complex64::new(1.0, 0.0);
+    }
+    estimate
+}
+
+/// Z(ω) factored by faer's sparse LU with partial pivoting: the fallback for large models,
+/// where a dense one would need n² memory.
+struct SparseLu {
+    lu: faer::sparse::linalg::solvers::Lu<usize, Complex64>,
+}
+
+impl SparseLu {
+    /// Overwrites `v` with Z⁻¹ v.
+    fn solve_in_place(&self, v: &mut [Complex64]) {
+        use faer::linalg::solvers::SolveCore;
+        let n = v.len();
+        let mut rhs = faer::Mat::<Complex64>::from_fn(n, 1, |i, _| v[i]);
+        self.lu
+            .solve_in_place_with_conj(faer::Conj::No, rhs.as_mut());
+        for (i, x) in v.iter_mut().enumerate() {
+            *x = rhs[(i, 0)];
+        }
     }
 }
 

@@ -1,0 +1,116 @@
+//! The elimination plan laid out for the batched walk: flat arrays of 32-bit indices in the
+//! order the walk reads them, so that a batch streams through the factor once (set up Z's
+//! entries, factor, forward substitution, column by column) and once more backwards, instead
+//! of chasing the plan's nested lists over the whole factor five times. For a large model
+//! this is the difference between the factor's working set fitting a cache pass by pass and
+//! being read from memory at every pass; for a small one, fewer loads and branches per update.
+
+use havoc_model::plan::Plan;
+use havoc_model::Evaluated;
+
+/// The plan's steps in the batched walk's order (indices permuted, as the plan's).
+#[derive(Clone, Debug)]
+pub(crate) struct Program {
+    /// Column c's slots are `column_start[c]..column_start[c + 1]`: its diagonal, then the
+    /// rows below it in ascending order (the plan lays them out so).
+    pub column_start: Vec<u32>,
+    /// Before column k is eliminated, columns up to (not including) `ready_before[k]` must
+    /// hold Z's entries: k's own and every column its updates reach.
+    pub ready_before: Vec<u32>,
+    /// Column k's updates are `targets[target_start[k]..target_start[k + 1]]`: for its a-th
+    /// row below the diagonal and each b ≤ a, the slot of (row a, row b), which loses
+    /// l_a · (column k's entry b).
+    pub target_start: Vec<u32>,
+    /// See `target_start`.
+    pub targets: Vec<u32>,
+    /// Column k's forward substitution is `forward[forward_start[k]..forward_start[k + 1]]`:
+    /// (i, slot) for y_i −= l_slot y_k.
+    pub forward_start: Vec<u32>,
+    /// See `forward_start`.
+    pub forward: Vec<[u32; 2]>,
+    /// Whether y_k is scaled by 1/d_k (false: it is exactly 0 after the forward sweep).
+    pub scaled: Vec<bool>,
+    /// The backward updates in order: (k, i, slot) for y_k −= l_slot y_i.
+    pub backward: Vec<[u32; 3]>,
+    /// The right-hand side's (kb, cb) at each permuted position.
+    pub rhs: Vec<(f64, f64)>,
+    /// Each output's nonzero coefficients: (permuted position, coefficient), ascending.
+    pub output_terms: Vec<Vec<(u32, f64)>>,
+}
+
+impl Program {
+    /// Lays out `plan` for the system `sys` (whose right-hand side and outputs it reads).
+    ///
+    /// # Panics
+    /// If the plan's indices do not fit 32 bits (a model's size is capped far below) or its
+    /// slots are not laid out column by column, diagonal first.
+    pub fn new(plan: &Plan, sys: &Evaluated, n_outputs: usize) -> Program {
+        let n = plan.n;
+        let index = |i: usize| u32::try_from(i).expect("the plan's indices fit 32 bits");
+        let mut column_start = Vec::with_capacity(n + 1);
+        for k in 0..n {
+            let end = plan.diag.get(k + 1).copied().unwrap_or(plan.slots.len());
+            assert!(
+                end == plan.diag[k] + 1 + plan.columns[k].len()
+                    && plan.columns[k]
+                        .iter()
+                        .enumerate()
+                        .all(|(a, &(_, s))| s == plan.diag[k] + 1 + a),
+                "the plan's slots run column by column, diagonal first"
+            );
+            column_start.push(index(plan.diag[k]));
+        }
+        column_start.push(index(plan.slots.len()));
+        let mut ready_before = Vec::with_capacity(n);
+        let mut reach = 0;
+        for (k, column) in plan.columns.iter().enumerate() {
+            let deepest = column.last().map_or(k, |&(i, _)| i);
+            reach = reach.max(deepest + 1);
+            ready_before.push(index(reach));
+        }
+        let mut target_start = vec![0];
+        let mut targets = Vec::new();
+        for updates in &plan.updates {
+            for (_, row_updates) in updates {
+                targets.extend(row_updates.iter().map(|&(ij, _)| index(ij)));
+            }
+            target_start.push(index(targets.len()));
+        }
+        let steps = &plan.substitution;
+        let mut forward_start = vec![0];
+        let mut forward = Vec::new();
+        for column in &steps.forward {
+            forward.extend(column.iter().map(|&(i, s)| [index(i), index(s)]));
+            forward_start.push(index(forward.len()));
+        }
+        let backward = steps
+            .backward
+            .iter()
+            .map(|&(k, i, s)| [index(k), index(i), index(s)])
+            .collect();
+        let rhs = plan.order.iter().map(|&i| (sys.kb[i], sys.cb[i])).collect();
+        let output_terms = (0..n_outputs)
+            .map(|o| {
+                let row = &sys.outputs[o * n..(o + 1) * n];
+                plan.order
+                    .iter()
+                    .enumerate()
+                    .filter(|&(_, &i)| row[i] != 0.0)
+                    .map(|(k, &i)| (index(k), row[i]))
+                    .collect()
+            })
+            .collect();
+        Program {
+            column_start,
+            ready_before,
+            target_start,
+            targets,
+            forward_start,
+            forward,
+            scaled: steps.scaled.clone(),
+            backward,
+            rhs,
+            output_terms,
+        }
+    }
+}

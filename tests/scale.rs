@@ -1,0 +1,273 @@
+//! Large models: a 10,000-DOF chain solved by the interpreter and the CLI against the chain's
+//! closed-form recursion, and the size limits.
+
+use num_complex::Complex64;
+
+use havoc_tests::{havoc, load_text, rel, scratch_file};
+
+const DOFS: usize = 10_000;
+
+/// A chain whose masses and links vary along it (so no two cells are alike): mass i, then the
+/// stiffness and damping of the link that holds it to the one before (the input for i = 0).
+fn cell(i: usize) -> (f64, f64, f64) {
+    let x = i as f64;
+    (
+        0.5 * (1.0 + 0.3 * (0.7 * x).sin()),
+        2e4 * (1.0 + 0.2 * (1.3 * x).cos()),
+        15.0 * (1.0 + 0.5 * (0.9 * x).sin()),
+    )
+}
+
+/// The chain's model text; numbers printed so that they parse back exactly.
+fn chain_text(n: usize, outputs: &[usize]) -> String {
+    chain_text_of(n, outputs, cell)
+}
+
+/// [`chain_text`] of other cells.
+fn chain_text_of(n: usize, outputs: &[usize], cell: fn(usize) -> (f64, f64, f64)) -> String {
+    let mut text = String::from("model chain {\n    input base: x;\n");
+    for i in 0..n {
+        text.push_str(&format!("    mass m{i} = {:?} kg;\n", cell(i).0));
+    }
+    for i in 0..n {
+        let (_, k, c) = cell(i);
+        let from = if i == 0 {
+            "base".to_string()
+        } else {
+            format!("m{}", i - 1)
+        };
+        text.push_str(&format!(
+            "    link l{i}: {from} -- m{i} {{ k = {k:?} N/m, c = {c:?} N*s/m }}\n"
+        ));
+    }
+    for &o in outputs {
+        text.push_str(&format!("    output T{o} = m{o} / base;\n"));
+    }
+    text.push_str("}\n");
+    text
+}
+
+/// Every mass's motion over the input's, by the chain's recursion from the free end: with
+/// Dᵢ = kᵢ + iωcᵢ the link below mass i and Rᵢ = xᵢ/xᵢ₋₁, mass i's balance gives
+/// Rᵢ = Dᵢ / (Dᵢ − ω²mᵢ + Dᵢ₊₁(1 − Rᵢ₊₁)), Rₙ₋₁ without the term above it; then
+/// xᵢ = Rᵢ xᵢ₋₁ from the input (x₋₁ = 1). A continued fraction: no difference of large terms.
+fn recursion(n: usize, omega: f64) -> Vec<Complex64> {
+    recursion_of(n, omega, cell)
+}
+
+/// [`recursion`] of other cells.
+fn recursion_of(n: usize, omega: f64, cell: fn(usize) -> (f64, f64, f64)) -> Vec<Complex64> {
+    let link = |i: usize| {
+        let (_, k, c) = cell(i);
+        Complex64::new(k, omega * c)
+    };
+    let mut ratio = vec![Complex64::new(0.0, 0.0); n];
+    for i in (0..n).rev() {
+        let above = if i + 1 < n {
+            link(i + 1) * (1.0 - ratio[i + 1])
+        } else {
+            Complex64::new(0.0, 0.0)
+        };
+        ratio[i] = link(i) / (link(i) - omega * omega * cell(i).0 + above);
+    }
+    let mut x = Complex64::new(1.0, 0.0);
+    ratio
+        .iter()
+        .map(|r| {
+            x *= r;
+            x
+        })
+        .collect()
+}
+
+/// The interpreter's transmissibilities of a 10,000-DOF chain, at its far end and inside it,
+/// equal the recursion to 1e-10 from below the first mode to above the cells' cut-off, where
+/// the response has fallen by orders of magnitude along the chain.
+#[test]
+fn a_ten_thousand_dof_chain_matches_its_recursion() {
+    let outputs = [0, 2_500, 7_777, DOFS - 1];
+    let model = load_text(&chain_text(DOFS, &outputs));
+    let eqs = havoc_model::derive(&model);
+    assert_eq!(eqs.n(), DOFS);
+    let mut solver = havoc::Solver::new(&eqs, &model.defaults());
+    let mut worst = 0.0f64;
+    for f in [0.05, 0.4, 1.0, 2.5, 6.0] {
+        let omega = 2.0 * std::f64::consts::PI * f;
+        let want = recursion(DOFS, omega);
+        let got = solver.response(omega).unwrap();
+        for (o, &dof) in outputs.iter().enumerate() {
+            let e = (got.outputs[o] - want[dof]).norm() / want[dof].norm();
+            assert!(
+                e < 1e-10,
+                "T{dof} at {f} Hz: {} vs {} ({e:e})",
+                got.outputs[o],
+                want[dof]
+            );
+            worst = worst.max(e);
+        }
+    }
+    // The plan eliminated the chain without fill, on one factor slot per entry.
+    assert_eq!(solver.plan().fill, 0);
+    assert_eq!(solver.plan().slots.len(), 2 * DOFS - 1);
+    assert_eq!(solver.fallbacks, 0);
+    eprintln!("10,000-DOF chain: worst relative error {worst:e}");
+}
+
+/// The CLI sweeps the same chain: `havoc sweep` prints the far end's transmissibility as the
+/// recursion gives it.
+#[test]
+fn the_cli_sweeps_a_ten_thousand_dof_chain() {
+    let path = scratch_file("scale", "chain.havoc", chain_text(DOFS, &[DOFS - 1]));
+    let run = havoc(&[
+        "sweep",
+        path.to_str().unwrap(),
+        "--freq",
+        "0.5:2",
+        "--points",
+        "4",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let json: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let freqs = json["freq_hz"].as_array().unwrap();
+    let mags = json["outputs"][0]["mag"].as_array().unwrap();
+    assert_eq!(freqs.len(), 4);
+    for (f, m) in freqs.iter().zip(mags) {
+        let f = f.as_f64().unwrap();
+        let want = recursion(DOFS, 2.0 * std::f64::consts::PI * f)[DOFS - 1].norm();
+        assert!(rel(m.as_f64().unwrap(), want) < 1e-10, "{f} Hz");
+    }
+}
+
+/// Many outputs over many DOFs are refused before their rows are built, with the limit named.
+#[test]
+fn too_many_output_coefficients_is_a_located_error() {
+    let n = 3_200;
+    let outputs: Vec<usize> = (0..n).collect();
+    let path = scratch_file("scale", "wide.havoc", chain_text(n, &outputs));
+    let run = havoc(&["check", path.to_str().unwrap()]);
+    assert_ne!(run.code, 0);
+    assert!(
+        run.stderr.contains("error[E1002]")
+            && run
+                .stderr
+                .contains("3200 outputs over 3200 DOFs: 10240000 output coefficients"),
+        "{}",
+        run.stderr
+    );
+    assert!(run.stderr.contains("wide.havoc:1:7"), "{}", run.stderr);
+}
+
+/// The demo of W0201 (a preload buckling a body) with a chain of `extra` masses hanging from
+/// the body, so that the model can be made larger than the dense stability check's limit.
+fn buckling_text(extra: usize, preload_n: f64) -> String {
+    let mut text = String::from(
+        "model buckle {\n    input base: x;\n    body arm { mass = 1 kg; inertia = 0.01 kg*m^2; point tip = 0.5 m; }\n    link a: base -- arm along x { k = 1e4 N/m, c = 10 N*s/m }\n    link b: arm -- ground along y { k = 1e4 N/m, c = 10 N*s/m }\n    torsion t: arm -- ground { k = 1 N*m/rad, c = 0.1 N*m*s/rad }\n",
+    );
+    text.push_str(&format!(
+        "    preload push: arm.tip = {preload_n:?} N along x;\n"
+    ));
+    for i in 0..extra {
+        let from = if i == 0 {
+            "arm.tip".to_string()
+        } else {
+            format!("m{}", i - 1)
+        };
+        text.push_str(&format!(
+            "    mass m{i} = 0.1 kg;\n    link l{i}: {from} -- m{i} along x {{ k = 1e4 N/m, c = 5 N*s/m }}\n"
+        ));
+    }
+    text.push_str("    output T = arm.x / base;\n}\n");
+    text
+}
+
+/// Above the dense check's size, instability is read from the signs of K's sparse LDLᵀ
+/// factor: the buckled model warns (as the eigenvalue check does for the same model at a
+/// small size), the same model under a preload the torsion spring carries does not.
+#[test]
+fn large_models_are_checked_for_instability_by_the_stiffness_factor() {
+    let large = 400;
+    assert!(large + 3 > havoc::modal::STABILITY_CHECK_MAX_DOFS);
+    for (extra, preload, warns) in [
+        (5, -100.0, true),
+        (large, -100.0, true),
+        (large, -1.0, false),
+    ] {
+        let path = scratch_file("scale", "buckle.havoc", buckling_text(extra, preload));
+        let run = havoc(&[
+            "sweep",
+            path.to_str().unwrap(),
+            "--freq",
+            "1:2",
+            "--points",
+            "2",
+        ]);
+        assert_eq!(run.code, 0, "{}", run.stderr);
+        assert_eq!(
+            run.stderr.contains("warning[W0201]"),
+            warns,
+            "{extra} masses, {preload} N: {}",
+            run.stderr
+        );
+        if warns && extra == large {
+            assert!(
+                run.stderr
+                    .contains("a negative eigenvalue (counted from the signs"),
+                "{}",
+                run.stderr
+            );
+        }
+    }
+    // The factor's count against the eigenvalues of K, on the small model.
+    let model = load_text(&buckling_text(5, -100.0));
+    let eqs = havoc_model::derive(&model);
+    let k = eqs.k.map(|e| e.eval(&model.defaults()));
+    let plan = havoc_model::plan::Plan::for_equations(&eqs);
+    let dense = nalgebra::DMatrix::from_row_slice(eqs.n(), eqs.n(), &k.to_dense());
+    let negative = nalgebra::SymmetricEigen::new(dense)
+        .eigenvalues
+        .iter()
+        .filter(|&&v| v < 0.0)
+        .count();
+    assert_eq!(negative, 1);
+    assert_eq!(
+        havoc::modal::stiffness_inertia(&plan, &k),
+        havoc::modal::StiffnessInertia::Negative(negative)
+    );
+}
+
+/// A chain whose first mass (1 kg between two undamped 2e4 N/m links) makes the first pivot
+/// exactly 0 at ω = 200 rad/s: above the dense fallback's size, the solve falls back to the
+/// sparse LU with partial pivoting and still gives the recursion's answer.
+#[test]
+fn an_unsafe_pivot_in_a_large_model_falls_back_to_the_sparse_lu() {
+    fn cells(i: usize) -> (f64, f64, f64) {
+        if i < 2 {
+            (if i == 0 { 1.0 } else { 0.5 }, 2e4, 0.0)
+        } else {
+            cell(i)
+        }
+    }
+    let n = 2 * havoc::solver::DENSE_FALLBACK_MAX_DOFS;
+    let model = load_text(&chain_text_of(n, &[0, n - 1], cells));
+    let eqs = havoc_model::derive(&model);
+    let mut solver = havoc::Solver::new(&eqs, &model.defaults());
+    assert_eq!(solver.plan().order[0], 0, "DOF 0 is the first pivot");
+    let omega = 200.0;
+    let got = solver.response(omega).unwrap();
+    assert_eq!(solver.fallbacks, 1);
+    let want = recursion_of(n, omega, cells);
+    for (o, dof) in [0, n - 1].into_iter().enumerate() {
+        let e = (got.outputs[o] - want[dof]).norm() / want[dof].norm();
+        assert!(
+            e < 1e-9,
+            "T{dof}: {} vs {} ({e:e})",
+            got.outputs[o],
+            want[dof]
+        );
+    }
+    // The condition estimate there comes from the same factor, finite and not small.
+    let kappa = solver.condition_estimate(omega);
+    assert!(kappa.is_finite() && kappa > 1.0, "{kappa}");
+}
