@@ -271,3 +271,169 @@ fn an_unsafe_pivot_in_a_large_model_falls_back_to_the_sparse_lu() {
     let kappa = solver.condition_estimate(omega);
     assert!(kappa.is_finite() && kappa > 1.0, "{kappa}");
 }
+
+/// A uniform chain of `n` masses m on springs k with dampers c (the first to the input).
+fn uniform_chain(n: usize, first_link: &str) -> String {
+    let mut text = String::from("model uniform {\n    input base: x;\n");
+    for i in 0..n {
+        text.push_str(&format!("    mass m{i} = 0.5 kg;\n"));
+    }
+    text.push_str(&format!("    link l0: base -- m0 {{ {first_link} }}\n"));
+    for i in 1..n {
+        text.push_str(&format!(
+            "    link l{i}: m{} -- m{i} {{ k = 2e4 N/m, c = 15 N*s/m }}\n",
+            i - 1
+        ));
+    }
+    text.push_str(&format!("    output T = m{} / base;\n}}\n", n - 1));
+    text
+}
+
+/// The lowest modes of a 1,000-DOF uniform chain by shift-invert Arnoldi against the chain's
+/// closed forms: ω_j = 2√(k/m) sin((2j − 1)π / (2(2n + 1))) held at one end, and, since its
+/// damping is proportional to its stiffness (C = (c/k) K), ζ_j = (c/k) ω_j / 2.
+#[test]
+fn the_lowest_modes_of_a_large_chain_match_its_closed_forms() {
+    let n = 1000;
+    let model = load_text(&uniform_chain(n, "k = 2e4 N/m, c = 15 N*s/m"));
+    let eqs = havoc_model::derive(&model);
+    let count = 12;
+    let undamped =
+        havoc::lowest_modes::lowest_undamped_modes(&eqs, &model.defaults(), count).unwrap();
+    let damped = havoc::lowest_modes::lowest_damped_modes(&eqs, &model.defaults(), count).unwrap();
+    assert_eq!(undamped.modes.freqs_hz.len(), count);
+    assert_eq!(damped.modes.len(), count);
+    let (k, m, c): (f64, f64, f64) = (2e4, 0.5, 15.0);
+    for j in 1..=count {
+        let angle = (2 * j - 1) as f64 * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64);
+        let omega = 2.0 * (k / m).sqrt() * angle.sin();
+        let f = omega / (2.0 * std::f64::consts::PI);
+        let got = undamped.modes.freqs_hz[j - 1];
+        assert!(rel(got, f) < 1e-9, "undamped mode {j}: {got} vs {f} Hz");
+        let mode = &damped.modes[j - 1];
+        assert!(
+            rel(mode.natural_hz, f) < 1e-9,
+            "damped mode {j}: {} vs {f}",
+            mode.natural_hz
+        );
+        let zeta = c / k * omega / 2.0;
+        assert!(
+            rel(mode.damping_ratio, zeta) < 1e-8,
+            "zeta {j}: {} vs {zeta}",
+            mode.damping_ratio
+        );
+        // Mass-normalised: φᵀ M φ = m Σ φ² = 1.
+        let shape = undamped.modes.shapes.column(j - 1);
+        assert!((m * shape.iter().map(|v| v * v).sum::<f64>() - 1.0).abs() < 1e-9);
+    }
+    assert!(undamped.residual <= havoc::lowest_modes::TOLERANCE);
+    assert!(damped.residual <= havoc::lowest_modes::TOLERANCE);
+}
+
+/// On the bundled models, the lowest modes equal the dense eigensolvers' (frequencies,
+/// damping ratios, undamped shapes up to sign); and on a model that only a damper holds to
+/// the input (K singular: a rigid mode), the shifted path finds the 0 Hz mode and the rest.
+#[test]
+fn the_lowest_modes_equal_the_dense_ones() {
+    let free = scratch_file("scale", "free.havoc", uniform_chain(30, "c = 15 N*s/m"));
+    let mut paths: Vec<std::path::PathBuf> = ["hand8", "hand8_isolator", "hand8_isolator_dva"]
+        .iter()
+        .map(|m| havoc_tests::model_path(m))
+        .collect();
+    paths.push(free);
+    for path in paths {
+        let model = havoc_tests::load(&path);
+        let eqs = havoc_model::derive(&model);
+        let values = model.defaults();
+        let num = eqs.evaluate(&values);
+        let dense_u = havoc::modal::undamped_modes(&num, &eqs.massless).unwrap();
+        let dense_d = havoc::modal::damped_modes(&num, &eqs.massless).unwrap();
+        let count = 6;
+        let u = havoc::lowest_modes::lowest_undamped_modes(&eqs, &values, count).unwrap();
+        let d = havoc::lowest_modes::lowest_damped_modes(&eqs, &values, count).unwrap();
+        for (j, want_d) in dense_d.iter().enumerate().take(count) {
+            let (got, want) = (u.modes.freqs_hz[j], dense_u.freqs_hz[j]);
+            assert!(
+                (got - want).abs() <= 1e-8 * want.max(1e-6),
+                "{path:?} undamped {j}: {got} vs {want}"
+            );
+            let (gs, ws) = (u.modes.shapes.column(j), dense_u.shapes.column(j));
+            let sign = if gs.dot(&ws) < 0.0 { -1.0 } else { 1.0 };
+            let scale = ws.amax();
+            assert!(
+                (gs * sign - ws).amax() <= 1e-6 * scale,
+                "{path:?} undamped shape {j}"
+            );
+            let (got, want) = (&d.modes[j], want_d);
+            assert!(
+                (got.eigenvalue - want.eigenvalue).norm()
+                    <= 1e-8 * want.eigenvalue.norm().max(1e-6),
+                "{path:?} damped {j}: {} vs {}",
+                got.eigenvalue,
+                want.eigenvalue
+            );
+        }
+    }
+}
+
+/// `havoc modes` of a model above the dense solvers' size lists its lowest modes by Arnoldi
+/// (`--count`, 20 unless told), as the closed form gives them; `--count` truncates a small
+/// model's dense list; `--count 0` is an error.
+#[test]
+fn modes_lists_the_lowest_modes_of_a_large_model() {
+    let n = 400;
+    let path = scratch_file(
+        "scale",
+        "uniform.havoc",
+        uniform_chain(n, "k = 2e4 N/m, c = 15 N*s/m"),
+    );
+    let doc = havoc_tests::havoc_json(&[
+        "modes",
+        path.to_str().unwrap(),
+        "--count",
+        "5",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(doc["method"], "arnoldi");
+    assert!(doc["relative_residual"].as_f64().unwrap() <= havoc::lowest_modes::TOLERANCE);
+    let undamped = doc["undamped"].as_array().unwrap();
+    let damped = doc["damped"].as_array().unwrap();
+    assert_eq!((undamped.len(), damped.len()), (5, 5));
+    for (j, (u, d)) in undamped.iter().zip(damped).enumerate() {
+        let angle = (2 * j + 1) as f64 * std::f64::consts::PI / (2.0 * (2 * n + 1) as f64);
+        let f = 2.0 * (2e4f64 / 0.5).sqrt() * angle.sin() / (2.0 * std::f64::consts::PI);
+        assert!(rel(u["natural_hz"].as_f64().unwrap(), f) < 1e-9, "mode {j}");
+        assert!(rel(d["natural_hz"].as_f64().unwrap(), f) < 1e-9, "mode {j}");
+    }
+    let run = havoc(&["modes", path.to_str().unwrap()]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(run
+        .stdout
+        .contains("the lowest 20 modes of each kind, by shift-invert Arnoldi"));
+    let small = havoc_tests::model_path("hand8");
+    let doc = havoc_tests::havoc_json(&[
+        "modes",
+        small.to_str().unwrap(),
+        "--count",
+        "2",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(doc["method"], "dense");
+    assert_eq!(doc["undamped"].as_array().unwrap().len(), 2);
+    assert_eq!(doc["damped"].as_array().unwrap().len(), 2);
+    let run = havoc(&["modes", small.to_str().unwrap(), "--count", "0"]);
+    assert_ne!(run.code, 0);
+    assert!(
+        run.stderr.contains("--count must be at least 1"),
+        "{}",
+        run.stderr
+    );
+    let info = havoc_tests::havoc_json(&["info", path.to_str().unwrap(), "--format", "json"]);
+    assert_eq!(info["undamped_modes_listed"], "lowest");
+    assert_eq!(
+        info["undamped_natural_hz"].as_array().unwrap().len(),
+        havoc::lowest_modes::DEFAULT_COUNT
+    );
+}

@@ -377,14 +377,22 @@ fn print_table(rows: &[Value], quick: bool) {
         })
         .collect();
     if !scaling.is_empty() {
-        println!("scaling: generated chains and binary trees of N masses, interpreter (setup: parse, check, derive, plan, evaluate; ns/point of a batched sweep of 1,000 points; sweep s: `havoc sweep --freq 1:500 --points 1000` from the file, setup included)");
+        println!("scaling: generated chains and binary trees of N masses, interpreter (setup: parse, check, derive, plan, evaluate; ns/point of a batched sweep of 1,000 points; sweep s: `havoc sweep --freq 1:500 --points 1000` from the file, setup included; modes s: `havoc modes`, every mode up to 300 DOFs, the lowest 20 of each kind above)");
         println!(
-            "  {:>6} {:>6} {:>10} {:>12} {:>10} {:>12} {:>10} {:>10}",
-            "shape", "DOFs", "setup s", "ns/point", "slots", "ns/slot", "peak MB", "sweep s"
+            "  {:>6} {:>6} {:>10} {:>12} {:>10} {:>12} {:>10} {:>10} {:>10}",
+            "shape",
+            "DOFs",
+            "setup s",
+            "ns/point",
+            "slots",
+            "ns/slot",
+            "peak MB",
+            "sweep s",
+            "modes s"
         );
         for r in scaling {
             println!(
-                "  {:>6} {:>6} {:>10.3} {:>12.1} {:>10} {:>12.3} {:>10.1} {:>10.3}",
+                "  {:>6} {:>6} {:>10.3} {:>12.1} {:>10} {:>12.3} {:>10.1} {:>10.3} {:>10.3}",
                 r["method"]
                     .as_str()
                     .unwrap_or("?")
@@ -395,7 +403,8 @@ fn print_table(rows: &[Value], quick: bool) {
                 r["factor_slots"],
                 r["ns_per_slot"].as_f64().unwrap_or(f64::NAN),
                 r["peak_rss_mb"].as_f64().unwrap_or(f64::NAN),
-                r["sweep_1000_s"].as_f64().unwrap_or(f64::NAN)
+                r["sweep_1000_s"].as_f64().unwrap_or(f64::NAN),
+                r["modes_s"].as_f64().unwrap_or(f64::NAN)
             );
         }
     }

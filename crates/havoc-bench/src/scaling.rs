@@ -114,11 +114,13 @@ pub fn row(shape: Shape, n: usize) -> Result<Value, String> {
     // Peak memory of the setup and solve, before the CLI's sweep loads its own copy.
     let peak_rss_mb = crate::study::peak_rss_bytes().map(|b| b as f64 / 1048576.0);
     drop(solver);
-    let sweep_s = cli_sweep_seconds(&text)?;
+    let sweep_s = cli_seconds(&text, &["sweep", "--freq", "1:500", "--points", "1000"])?;
+    let modes_s = cli_seconds(&text, &["modes"])?;
     Ok(json!({
         "method": format!("scaling_{}", shape.name()),
         "dofs": n,
         "sweep_1000_s": sweep_s,
+        "modes_s": modes_s,
         "setup_s": setup,
         "check_s": check,
         "derive_s": derive,
@@ -131,23 +133,14 @@ pub fn row(shape: Shape, n: usize) -> Result<Value, String> {
     }))
 }
 
-/// Wall time of `havoc sweep FILE --freq 1:500 --points 1000` in this process, from reading
-/// the file to the last row written (to a sink): what a user waits for.
-fn cli_sweep_seconds(text: &str) -> Result<f64, String> {
+/// Wall time of `havoc COMMAND FILE FLAGS...` (e.g. a 1,000-point sweep, or `modes`) in this
+/// process, from reading the file to the last line written (to a sink): what a user waits for.
+fn cli_seconds(text: &str, command: &[&str]) -> Result<f64, String> {
     let path = std::env::temp_dir().join(format!("havoc-scaling-{}.havoc", std::process::id()));
     std::fs::write(&path, text).map_err(|e| e.to_string())?;
-    let argv: Vec<String> = [
-        "havoc",
-        "sweep",
-        path.to_str().unwrap_or(""),
-        "--freq",
-        "1:500",
-        "--points",
-        "1000",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+    let mut argv: Vec<String> = vec!["havoc".into(), command[0].into()];
+    argv.push(path.to_str().unwrap_or("").into());
+    argv.extend(command[1..].iter().map(|s| s.to_string()));
     let (mut out, mut err) = (std::io::sink(), Vec::new());
     let start = Instant::now();
     let code = havoc_cli::run(&argv, &mut out, &mut err);

@@ -19,7 +19,8 @@ pub mod solve;
 pub use havoc_model::plan;
 // The layers' modules at the crate root too, where every user has found them.
 pub use analysis::{
-    explore, exposure, fit, isolator, modal, montecarlo, objective, sensitivity, timedomain, tuning,
+    explore, exposure, fit, isolator, lowest_modes, modal, montecarlo, objective, sensitivity,
+    timedomain, tuning,
 };
 pub use solve::{solver, sweep};
 

@@ -32,7 +32,9 @@ fn dof_kind(model: &havoc_model::Model, kind: &DofKind) -> String {
 
 /// `havoc info --format json`: the model's doc (its citation), DOFs with their masses (kg,
 /// or kg·m² for a rotation), carried masses, parameters (SI), the elimination plan and the
-/// undamped natural frequencies (null for a mode a preload makes unstable).
+/// undamped natural frequencies (null for a mode a preload makes unstable; the lowest
+/// [`havoc::lowest_modes::DEFAULT_COUNT`] of a model above
+/// [`havoc::lowest_modes::DENSE_MODES_MAX_DOFS`], with `undamped_modes_listed` saying so).
 fn json_info(l: &Loaded, out: &mut dyn Write) -> Result<(), Failure> {
     let model = &l.model;
     let num = l.eqs.evaluate(&l.values);
@@ -64,7 +66,7 @@ fn json_info(l: &Loaded, out: &mut dyn Write) -> Result<(), Failure> {
         })
         .collect();
     let plan = havoc_model::plan::Plan::for_equations(&l.eqs);
-    let modes = havoc::modal::undamped_modes(&num, &l.eqs.massless).ok();
+    let modes = undamped(l, &num).ok();
     let natural: Option<Vec<Option<f64>>> = modes.as_ref().map(|m| {
         m.freqs_hz
             .iter()
@@ -90,6 +92,7 @@ fn json_info(l: &Loaded, out: &mut dyn Write) -> Result<(), Failure> {
             "height": plan.height,
         },
         "undamped_natural_hz": natural,
+        "undamped_modes_listed": if num.n > havoc::lowest_modes::DENSE_MODES_MAX_DOFS { "lowest" } else { "all" },
     });
     writeln!(
         out,
@@ -182,8 +185,16 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         plan.fill,
         plan.height
     )?;
-    writeln!(out, "\nundamped natural frequencies:")?;
-    match havoc::modal::undamped_modes(&num, &l.eqs.massless) {
+    if num.n > havoc::lowest_modes::DENSE_MODES_MAX_DOFS {
+        writeln!(
+            out,
+            "\nundamped natural frequencies (the lowest {}, by shift-invert Arnoldi; `havoc modes --count K` for more):",
+            havoc::lowest_modes::DEFAULT_COUNT
+        )?;
+    } else {
+        writeln!(out, "\nundamped natural frequencies:")?;
+    }
+    match undamped(&l, &num) {
         Ok(modes) => {
             if modes.freqs_hz.is_empty() {
                 writeln!(out, "  none: no DOF has mass")?;
@@ -204,6 +215,19 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         Err(e) => writeln!(out, "  not available: {e}")?,
     }
     Ok(())
+}
+
+/// Every undamped mode of a small model; the lowest ones of a large one.
+fn undamped(
+    l: &Loaded,
+    num: &havoc_model::Evaluated,
+) -> Result<havoc::modal::UndampedModes, havoc::modal::ModalError> {
+    use havoc::lowest_modes as lowest;
+    if num.n <= lowest::DENSE_MODES_MAX_DOFS {
+        havoc::modal::undamped_modes(num, &l.eqs.massless)
+    } else {
+        lowest::lowest_undamped_modes(&l.eqs, &l.values, lowest::DEFAULT_COUNT).map(|m| m.modes)
+    }
 }
 
 fn axis(a: Axis) -> &'static str {

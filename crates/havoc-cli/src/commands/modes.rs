@@ -19,18 +19,65 @@ pub struct Args {
     /// mass-normalised, damped shapes complex as [re, im] per DOF).
     #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
     format: TextOrJson,
+    /// List only the lowest K modes of each kind. Models above 300 DOFs are solved for their
+    /// lowest modes only (by shift-invert Arnoldi on the sparse factor), 20 unless told.
+    #[arg(long, value_name = "K")]
+    count: Option<usize>,
+}
+
+/// The modes `modes` lists and how they were found.
+struct Listed {
+    undamped: havoc::modal::UndampedModes,
+    damped: Vec<havoc::modal::DampedMode>,
+    /// None for the dense eigensolvers (every mode); the Arnoldi residuals otherwise.
+    arnoldi: Option<(f64, f64)>,
+}
+
+fn listed(
+    l: &crate::common::Loaded,
+    num: &havoc_model::Evaluated,
+    count: Option<usize>,
+) -> Result<Listed, Failure> {
+    use havoc::lowest_modes as lowest;
+    let error = |e: havoc::modal::ModalError| Failure::Error(format!("error: {e}"));
+    if num.n <= lowest::DENSE_MODES_MAX_DOFS {
+        let mut undamped = havoc::modal::undamped_modes(num, &l.eqs.massless).map_err(error)?;
+        let mut damped = havoc::modal::damped_modes(num, &l.eqs.massless).map_err(error)?;
+        if let Some(k) = count {
+            damped.truncate(k);
+            let k = k.min(undamped.freqs_hz.len());
+            undamped.freqs_hz.truncate(k);
+            undamped.omega_sq.truncate(k);
+            undamped.shapes = undamped.shapes.columns(0, k).into_owned();
+        }
+        return Ok(Listed {
+            undamped,
+            damped,
+            arnoldi: None,
+        });
+    }
+    let k = count.unwrap_or(lowest::DEFAULT_COUNT);
+    let u = lowest::lowest_undamped_modes(&l.eqs, &l.values, k).map_err(error)?;
+    let d = lowest::lowest_damped_modes(&l.eqs, &l.values, k).map_err(error)?;
+    Ok(Listed {
+        undamped: u.modes,
+        damped: d.modes,
+        arnoldi: Some((u.residual, d.residual)),
+    })
 }
 
 /// Runs `havoc modes`.
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
     let l = load(&args.model, err)?;
+    if args.count == Some(0) {
+        return fail("--count must be at least 1");
+    }
     let num = l.eqs.evaluate(&l.values);
-    let undamped = havoc::modal::undamped_modes(&num, &l.eqs.massless)
-        .map_err(|e| Failure::Error(format!("error: {e}")))?;
-    let damped = match havoc::modal::damped_modes(&num, &l.eqs.massless) {
-        Ok(d) => d,
-        Err(e) => return fail(e.to_string()),
-    };
+    let Listed {
+        undamped,
+        damped,
+        arnoldi,
+    } = listed(&l, &num, args.count)?;
     let names = &l.eqs.dofs;
     if args.format == TextOrJson::Json {
         let undamped_json: Vec<_> = (0..undamped.freqs_hz.len())
@@ -61,6 +108,8 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
             "massless": l.eqs.massless,
             "undamped": undamped_json,
             "damped": damped_json,
+            "method": if arnoldi.is_some() { "arnoldi" } else { "dense" },
+            "relative_residual": arnoldi.map(|(u, d)| u.max(d)),
         });
         writeln!(
             out,
@@ -77,6 +126,13 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         num.n,
         l.eqs.massless.iter().filter(|m| **m).count()
     )?;
+    if let Some((u, d)) = arnoldi {
+        writeln!(
+            out,
+            "the lowest {} modes of each kind, by shift-invert Arnoldi on the sparse factor (relative residuals at most {u:.1e} undamped, {d:.1e} damped)",
+            undamped.freqs_hz.len(),
+        )?;
+    }
     writeln!(
         out,
         "\nundamped modes (K phi = w^2 M phi, massless nodes condensed):"

@@ -7,6 +7,7 @@ pub mod explore;
 pub mod exposure;
 pub mod fit;
 pub mod isolator;
+pub mod lowest_modes;
 pub mod modal;
 pub mod montecarlo;
 pub mod objective;

@@ -424,6 +424,50 @@ impl Solver {
     }
 }
 
+/// Z(ω) factored once, to solve with any right-hand side: what a shift-invert eigensolver
+/// applies at every step. The plan's LDLᵀ where its pivots are safe, else faer's sparse LU.
+#[derive(Clone, Debug)]
+pub struct Factored {
+    /// A copy of the solver whose work holds the factor (or, with `lu`, its matrices).
+    solver: Solver,
+    lu: Option<SparseLu>,
+}
+
+impl Factored {
+    /// Overwrites `v` (one entry per DOF, in the model's order) with Z(ω)⁻¹ v.
+    pub fn solve_in_place(&self, v: &mut [Complex64]) {
+        if let Some(lu) = &self.lu {
+            lu.solve_in_place(v);
+            return;
+        }
+        let plan = &self.solver.plan;
+        let mut y: Vec<Complex64> = plan.order.iter().map(|&i| v[i]).collect();
+        self.solver.substitute(&plan.general_substitution, &mut y);
+        for (k, &i) in plan.order.iter().enumerate() {
+            v[i] = y[k];
+        }
+    }
+}
+
+impl Solver {
+    /// Z(ω) = K − ω²M + iωC factored for solves with any right-hand side; without C where
+    /// `damped` is false (K − ω²M, for the undamped modes' shift).
+    pub fn factored(&self, omega: f64, damped: bool) -> Result<Factored, SolveError> {
+        let mut solver = self.clone();
+        if !damped {
+            solver.c.iter_mut().for_each(|c| *c = 0.0);
+        }
+        if solver.factor(omega) {
+            return Ok(Factored { solver, lu: None });
+        }
+        let lu = solver.sparse_lu(omega)?;
+        Ok(Factored {
+            solver,
+            lu: Some(lu),
+        })
+    }
+}
+
 /// Hager and Higham's estimate of ‖Z⁻¹‖₁ for a complex symmetric Z of size n, from a
 /// routine that overwrites a vector with Z⁻¹ times it: a few solves, where the inverse would
 /// cost n of them.
@@ -464,8 +508,15 @@ fn hager_inverse_norm(n: usize, mut solve: impl FnMut(&mut [Complex64])) -> f64 
 
 /// Z(ω) factored by faer's sparse LU with partial pivoting: the fallback for large models,
 /// where a dense one would need n² memory.
+#[derive(Clone)]
 struct SparseLu {
     lu: faer::sparse::linalg::solvers::Lu<usize, Complex64>,
+}
+
+impl std::fmt::Debug for SparseLu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("SparseLu")
+    }
 }
 
 impl SparseLu {
