@@ -101,6 +101,8 @@ impl OutputSensitivity {
 /// does not depend on ω, computed once for any number of frequencies.
 pub struct EvaluatedDerivatives {
     num: Evaluated,
+    /// K, M and C row-major: the dense LU's input at every frequency.
+    dense: [Vec<f64>; 3],
     n_outputs: usize,
     per_param: Vec<NumericDerived>,
 }
@@ -153,8 +155,10 @@ impl SymbolicDerivatives {
                 }
             })
             .collect();
+        let num = eqs.evaluate(values);
         EvaluatedDerivatives {
-            num: eqs.evaluate(values),
+            dense: [num.k.to_dense(), num.m.to_dense(), num.c.to_dense()],
+            num,
             n_outputs: eqs.outputs.len(),
             per_param,
         }
@@ -166,11 +170,10 @@ impl EvaluatedDerivatives {
     pub fn at(&self, omega: f64) -> Option<OutputSensitivity> {
         let num = &self.num;
         let n = num.n;
+        let [k, m, c] = &self.dense;
         let z = DMatrix::from_fn(n, n, |i, j| {
-            Complex64::new(
-                num.k.at(i, j) - omega * omega * num.m.at(i, j),
-                omega * num.c.at(i, j),
-            )
+            let e = i * n + j;
+            Complex64::new(k[e] - omega * omega * m[e], omega * c[e])
         });
         let lu = z.lu();
         let b = DVector::from_fn(n, |i, _| Complex64::new(num.kb[i], omega * num.cb[i]));

@@ -67,12 +67,22 @@ struct Pass<'a> {
     n_out: usize,
 }
 
-/// A batch's values: allocated once per pass.
-struct Scratch<S: Simd> {
-    a: Vec<CLanes<S>>,
-    floors: Vec<S::f64s>,
-    y: Vec<CLanes<S>>,
-    outputs: Vec<CLanes<S>>,
+/// Registers of frequencies one walk of the program carries where the factor is small: each
+/// step's indices are read once for all of them, and their independent chains of operations
+/// keep the arithmetic units busy where one batch would wait on its own latency.
+const WIDE: usize = 2;
+
+/// A walk is [`WIDE`] registers wide only while its factor fits this many bytes (a share of
+/// the L2 cache); a larger model walks one register at a time, so that its factor stays in
+/// the cache between the passes over it.
+const WIDE_MAX_BYTES: usize = 512 * 1024;
+
+/// A block's values: allocated once per pass, `W` registers per entry.
+struct Scratch<S: Simd, const W: usize> {
+    a: Vec<[CLanes<S>; W]>,
+    floors: Vec<[S::f64s; W]>,
+    y: Vec<[CLanes<S>; W]>,
+    outputs: Vec<[CLanes<S>; W]>,
 }
 
 impl WithSimd for Pass<'_> {
@@ -80,44 +90,57 @@ impl WithSimd for Pass<'_> {
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) {
-        let (n, slots) = (self.solver.n(), self.solver.plan().slots.len());
-        let zero = CLanes::zero(simd);
-        let mut scratch = Scratch::<S> {
-            a: vec![zero; slots],
-            floors: vec![ln::splat(simd, 0.0); n],
-            y: vec![zero; n],
-            outputs: vec![zero; self.n_out],
-        };
-        let lanes = S::F64_LANES;
-        for ((w, out), redo) in self
-            .omegas
-            .chunks(lanes)
-            .zip(self.out.chunks_mut(lanes * self.n_out))
-            .zip(self.redo.chunks_mut(lanes))
-        {
-            solve_batch(
-                simd,
-                self.solver,
-                &mut scratch,
-                ln::padded(simd, w),
-                out,
-                redo,
-            );
+        let slots = self.solver.plan().slots.len();
+        if slots * WIDE * std::mem::size_of::<CLanes<S>>() <= WIDE_MAX_BYTES {
+            walk::<S, WIDE>(simd, self);
+        } else {
+            walk::<S, 1>(simd, self);
         }
     }
 }
 
-/// The outputs at one batch of frequencies into `out` (`redo` set for the
-/// lanes the scalar path must solve); the same arithmetic as the scalar solver, in the
-/// program's order: column by column, Z's entries are set where the column's updates first
-/// need them, the column is factored and its forward substitution done, then one backward
-/// pass.
+/// Every block of `W` registers of frequencies.
 #[inline(always)]
-fn solve_batch<S: Simd>(
+fn walk<S: Simd, const W: usize>(simd: S, pass: Pass<'_>) {
+    let (n, slots) = (pass.solver.n(), pass.solver.plan().slots.len());
+    let zero = [CLanes::zero(simd); W];
+    let mut scratch = Scratch::<S, W> {
+        a: vec![zero; slots],
+        floors: vec![[ln::splat(simd, 0.0); W]; n],
+        y: vec![zero; n],
+        outputs: vec![zero; pass.n_out],
+    };
+    let lanes = S::F64_LANES;
+    for ((w, out), redo) in pass
+        .omegas
+        .chunks(lanes * W)
+        .zip(pass.out.chunks_mut(lanes * W * pass.n_out))
+        .zip(pass.redo.chunks_mut(lanes * W))
+    {
+        // A partial block repeats its last frequency in the registers left over.
+        let last = w[w.len() - 1];
+        let mut registers = [ln::splat(simd, last); W];
+        for (r, register) in registers.iter_mut().enumerate() {
+            let from = (r * lanes).min(w.len());
+            let part = &w[from..(from + lanes).min(w.len())];
+            if !part.is_empty() {
+                *register = ln::padded(simd, part);
+            }
+        }
+        solve_block(simd, pass.solver, &mut scratch, registers, out, redo);
+    }
+}
+
+/// The outputs at one block of frequencies into `out` (`redo` set for the lanes the scalar
+/// path must solve); the same arithmetic as the scalar solver, in the program's order:
+/// column by column, Z's entries are set where the column's updates first need them, the
+/// column is factored and its forward substitution done, then one backward pass.
+#[inline(always)]
+fn solve_block<S: Simd, const W: usize>(
     simd: S,
     s: &Solver,
-    scratch: &mut Scratch<S>,
-    w: S::f64s,
+    scratch: &mut Scratch<S, W>,
+    w: [S::f64s; W],
     out: &mut [Complex64],
     redo: &mut [bool],
 ) {
@@ -130,9 +153,13 @@ fn solve_batch<S: Simd>(
         y,
         outputs,
     } = scratch;
-    let w2 = ln::mul(simd, w, w);
+    // No closures here: they would not inherit the instruction set `simd` was compiled for.
+    let mut w2 = w;
+    for r in 0..W {
+        w2[r] = ln::mul(simd, w[r], w[r]);
+    }
     let starts = &program.column_start;
-    let mut ok = ln::all_ok(simd);
+    let mut ok = [ln::all_ok(simd); W];
     let mut ready = 0;
     for k in 0..n {
         // Z(ω) on the columns this one's updates reach, each column's squared scale before
@@ -141,79 +168,133 @@ fn solve_batch<S: Simd>(
         let reach = program.ready_before[k] as usize;
         while ready < reach {
             let slots = starts[ready] as usize..starts[ready + 1] as usize;
-            let mut scale = ln::splat(simd, 0.0);
+            let mut scale = [ln::splat(simd, 0.0); W];
             for ((entry, (&k_s, &m_s)), &c_s) in a[slots.clone()]
                 .iter_mut()
                 .zip(zk[slots.clone()].iter().zip(&zm[slots.clone()]))
                 .zip(&zc[slots])
             {
-                *entry = CLanes::new(ln::k_minus_xm(simd, k_s, m_s, w2), ln::scale(simd, w, c_s));
-                scale = simd.add_f64s(scale, entry.norm_sqr(simd));
+                for r in 0..W {
+                    entry[r] = CLanes::new(
+                        ln::k_minus_xm(simd, k_s, m_s, w2[r]),
+                        ln::scale(simd, w[r], c_s),
+                    );
+                    scale[r] = simd.add_f64s(scale[r], entry[r].norm_sqr(simd));
+                }
             }
-            floors[ready] = ln::scale(simd, scale, havoc_core::PIVOT_TOLERANCE_SQ);
             let (kb, cb) = program.rhs[ready];
-            y[ready] = CLanes::new(ln::splat(simd, kb), ln::scale(simd, w, cb));
+            for r in 0..W {
+                floors[ready][r] = ln::scale(simd, scale[r], havoc_core::PIVOT_TOLERANCE_SQ);
+                y[ready][r] = CLanes::new(ln::splat(simd, kb), ln::scale(simd, w[r], cb));
+            }
             ready += 1;
         }
         let diag = starts[k] as usize;
         let end = starts[k + 1] as usize;
-        let r = a[diag].recip_checked(simd, floors[k], &mut ok);
-        // The updates use the unscaled column; it is scaled afterwards.
+        let pivot = a[diag];
+        let floor = floors[k];
+        let mut recip = pivot;
+        for r in 0..W {
+            recip[r] = pivot[r].recip_checked(simd, floor[r], &mut ok[r]);
+        }
+        // The updates use the unscaled column. Rows are taken last first: row a's updates read
+        // the unscaled entries of rows b ≤ a only, so each row's entry can be scaled (to l_a,
+        // the multiplier itself) as soon as its own updates are done.
         let targets = &program.targets
             [program.target_start[k] as usize..program.target_start[k + 1] as usize];
-        let mut next = 0;
-        for row in 0..end - diag - 1 {
-            let l = a[diag + 1 + row].mul(simd, &r);
-            for (b, &target) in targets[next..next + row + 1].iter().enumerate() {
-                let t = a[diag + 1 + b];
-                a[target as usize].sub_mul(simd, &l, &t);
+        for row in (0..end - diag - 1).rev() {
+            let mut l = a[diag + 1 + row];
+            for r in 0..W {
+                l[r] = l[r].mul(simd, &recip[r]);
             }
-            next += row + 1;
-        }
-        for entry in &mut a[diag + 1..end] {
-            entry.mul_assign(simd, &r);
+            let first = row * (row + 1) / 2;
+            for (b, &target) in targets[first..first + row + 1].iter().enumerate() {
+                let t = a[diag + 1 + b];
+                let entry = &mut a[target as usize];
+                for r in 0..W {
+                    entry[r].sub_mul(simd, &l[r], &t[r]);
+                }
+            }
+            a[diag + 1 + row] = l;
         }
         // L y = b: column k's share, now that y_k and the column are final; then y_k ← y_k/d_k.
         let yk = y[k];
         for &[i, slot] in &program.forward
             [program.forward_start[k] as usize..program.forward_start[k + 1] as usize]
         {
-            y[i as usize].sub_mul(simd, &a[slot as usize], &yk);
+            let l = a[slot as usize];
+            let target = &mut y[i as usize];
+            for r in 0..W {
+                target[r].sub_mul(simd, &l[r], &yk[r]);
+            }
         }
         if program.scaled[k] {
-            y[k].mul_assign(simd, &r);
+            for r in 0..W {
+                y[k][r].mul_assign(simd, &recip[r]);
+            }
         }
     }
     // Lᵀ x = y, in the plan's order.
     for &[k, i, slot] in &program.backward {
-        let yi = y[i as usize];
-        y[k as usize].sub_mul(simd, &a[slot as usize], &yi);
+        let (yi, l) = (y[i as usize], a[slot as usize]);
+        let target = &mut y[k as usize];
+        for r in 0..W {
+            target[r].sub_mul(simd, &l[r], &yi[r]);
+        }
     }
     // As the scalar solve, every DOF must be finite, not only those the
     // outputs combine (|x|² overflowing sends a finite lane to it as well).
     let infinity = ln::splat(simd, f64::INFINITY);
     for yk in y.iter() {
-        ok = simd.and_m64s(ok, simd.less_than_f64s(yk.norm_sqr(simd), infinity));
+        for r in 0..W {
+            ok[r] = simd.and_m64s(ok[r], simd.less_than_f64s(yk[r].norm_sqr(simd), infinity));
+        }
     }
     let n_out = outputs.len();
     let sys = s.system();
     for (o, value) in outputs.iter_mut().enumerate() {
-        *value = CLanes::zero(simd);
+        *value = [CLanes::zero(simd); W];
         for &(k, coefficient) in &program.output_terms[o] {
-            value.add_scaled(simd, &y[k as usize], coefficient);
+            let yk = y[k as usize];
+            for r in 0..W {
+                value[r].add_scaled(simd, &yk[r], coefficient);
+            }
         }
         // The offset of a motion relative to the input, last as in the scalar solve.
         let offset = sys.output_offsets[o];
         if offset != 0.0 {
-            value.add_real(simd, offset);
+            for v in value.iter_mut() {
+                v.add_real(simd, offset);
+            }
         }
     }
-    for (l, (row, redo)) in out.chunks_exact_mut(n_out).zip(redo.iter_mut()).enumerate() {
-        let mut again = !ln::lane_ok(simd, ok, l);
-        for (v, value) in row.iter_mut().zip(outputs.iter()) {
-            *v = value.lane(l);
-            again |= !(v.re.is_finite() && v.im.is_finite());
+    // An output that is not finite (or whose |·|² overflows) sends its lane to the scalar
+    // path, which solves it again and reports.
+    for value in outputs.iter() {
+        for r in 0..W {
+            ok[r] = simd.and_m64s(
+                ok[r],
+                simd.less_than_f64s(value[r].norm_sqr(simd), infinity),
+            );
         }
-        *redo = again;
+    }
+    let lanes = S::F64_LANES;
+    let frequencies = redo.len();
+    for r in 0..W {
+        let from = r * lanes;
+        if from >= frequencies {
+            break;
+        }
+        let count = lanes.min(frequencies - from);
+        for (o, value) in outputs.iter().enumerate() {
+            let pair = value[r].interleaved(simd);
+            for l in 0..count {
+                out[(from + l) * n_out + o] = ln::complex_lane::<S>(&pair, l);
+            }
+        }
+        let all = ln::all_lanes(simd, ok[r]);
+        for (l, again) in redo[from..from + count].iter_mut().enumerate() {
+            *again = !(all || ln::lane_ok(simd, ok[r], l));
+        }
     }
 }
