@@ -408,6 +408,23 @@ fn print_table(rows: &[Value], quick: bool) {
             );
         }
     }
+    for row in rows.iter().filter(|r| {
+        r["method"]
+            .as_str()
+            .is_some_and(|m| m.starts_with("montecarlo_"))
+    }) {
+        println!(
+            "{}: {} samples x {} freqs ({} parameters varied, every output), {} threads: {:.3} s ({:.1} us per sample, {:.1} ns per point)",
+            row["method"].as_str().unwrap_or("?"),
+            row["samples"],
+            row["freqs"],
+            row["varied"],
+            row["threads"],
+            row["seconds"].as_f64().unwrap_or(f64::NAN),
+            row["us_per_sample"].as_f64().unwrap_or(f64::NAN),
+            row["ns_per_point"].as_f64().unwrap_or(f64::NAN)
+        );
+    }
     for row in rows
         .iter()
         .filter(|r| r["method"].as_str().is_some_and(|m| m.starts_with("fit")))

@@ -5,6 +5,7 @@
 
 pub mod calibration;
 pub mod fit;
+pub mod montecarlo;
 pub mod scaling;
 pub mod study;
 

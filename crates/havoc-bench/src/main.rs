@@ -165,6 +165,22 @@ fn study_in_child(parallel: bool, quick: bool) -> Result<Value, String> {
     serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())
 }
 
+/// Runs `havoc-bench montecarlo SAMPLES` as a child process and reads its rows.
+fn montecarlo_in_child(samples: usize) -> Result<Vec<Value>, String> {
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let out = Command::new(exe)
+        .args(["montecarlo", &samples.to_string()])
+        .output()
+        .map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr).into_owned());
+    }
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).map_err(|e| e.to_string()))
+        .collect()
+}
+
 /// Runs `havoc-bench scaling SHAPE N` as a child process and reads its row.
 fn scaling_in_child(shape: havoc_bench::scaling::Shape, n: usize) -> Result<Value, String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
@@ -198,6 +214,24 @@ fn main() -> ExitCode {
             }
             Err(e) => {
                 eprintln!("havoc-bench scaling: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
+    if args.first().map(String::as_str) == Some("montecarlo") {
+        let samples = args
+            .get(1)
+            .and_then(|a| a.parse::<usize>().ok())
+            .unwrap_or(100_000);
+        return match havoc_bench::montecarlo::rows(samples) {
+            Ok(rows) => {
+                for row in rows {
+                    println!("{row}");
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("havoc-bench montecarlo: {e}");
                 ExitCode::FAILURE
             }
         };
@@ -242,6 +276,14 @@ fn main() -> ExitCode {
         Ok(r) => fits.push(r),
         Err(e) => {
             eprintln!("havoc-bench: the calibration benchmark failed: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    // The Monte Carlo campaign, in its own process (its table is samples x 1,086 values).
+    match montecarlo_in_child(if quick { 100_000 } else { 1_000_000 }) {
+        Ok(rows) => fits.extend(rows),
+        Err(e) => {
+            eprintln!("havoc-bench: the Monte Carlo benchmark failed: {e}");
             return ExitCode::FAILURE;
         }
     }

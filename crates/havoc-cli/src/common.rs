@@ -391,8 +391,9 @@ pub enum TextOrJson {
 
 /// Warns on `err` when the model is unstable at its values (a free motion
 /// grows): its frequency response is then no steady state. Silent where the
-/// eigenvalues cannot be computed (the caller reports its own errors) and
-/// for models above [`havoc::modal::STABILITY_CHECK_MAX_DOFS`].
+/// eigenvalues cannot be computed (the caller reports its own errors) and, for models above
+/// [`havoc::modal::STABILITY_CHECK_MAX_DOFS`], where K's sparse factor cannot tell
+/// ([`havoc::modal::instability_warning`]).
 pub fn warn_if_unstable(l: &Loaded, err: &mut dyn Write) {
     if let Some(warning) = havoc::modal::instability_warning(&l.model, &l.eqs, &l.values) {
         write_diagnostics(&l.model, &[warning], err);

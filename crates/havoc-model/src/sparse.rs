@@ -10,9 +10,16 @@ use crate::expr::Expr;
 #[derive(Clone, Debug, PartialEq)]
 pub struct SymSparse<T> {
     n: usize,
+    /// Shared by every matrix mapped from this one (the evaluations at many parameter sets).
+    pattern: std::sync::Arc<Pattern>,
+    values: Vec<T>,
+}
+
+/// Where the entries are: row i's columns are `columns[starts[i]..starts[i + 1]]`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct Pattern {
     starts: Vec<usize>,
     columns: Vec<usize>,
-    values: Vec<T>,
 }
 
 impl<T> SymSparse<T> {
@@ -43,8 +50,7 @@ impl<T> SymSparse<T> {
         let (columns, values) = upper.into_iter().map(|(_, j, v)| (j, v)).unzip();
         SymSparse {
             n,
-            starts,
-            columns,
+            pattern: std::sync::Arc::new(Pattern { starts, columns }),
             values,
         }
     }
@@ -62,15 +68,17 @@ impl<T> SymSparse<T> {
     /// The entry at (i, j) or (j, i), if stored.
     pub fn get(&self, i: usize, j: usize) -> Option<&T> {
         let (i, j) = if i <= j { (i, j) } else { (j, i) };
-        let range = self.starts[i]..self.starts[i + 1];
-        let at = self.columns[range.clone()].binary_search(&j).ok()?;
+        let p = &*self.pattern;
+        let range = p.starts[i]..p.starts[i + 1];
+        let at = p.columns[range.clone()].binary_search(&j).ok()?;
         Some(&self.values[range.start + at])
     }
 
     /// The stored entries (row ≤ column), row by row, columns ascending.
     pub fn upper(&self) -> impl Iterator<Item = (usize, usize, &T)> + '_ {
+        let p = &*self.pattern;
         (0..self.n).flat_map(move |i| {
-            (self.starts[i]..self.starts[i + 1]).map(move |a| (i, self.columns[a], &self.values[a]))
+            (p.starts[i]..p.starts[i + 1]).map(move |a| (i, p.columns[a], &self.values[a]))
         })
     }
 
@@ -83,8 +91,7 @@ impl<T> SymSparse<T> {
     pub fn map<U>(&self, f: impl FnMut(&T) -> U) -> SymSparse<U> {
         SymSparse {
             n: self.n,
-            starts: self.starts.clone(),
-            columns: self.columns.clone(),
+            pattern: std::sync::Arc::clone(&self.pattern),
             values: self.values.iter().map(f).collect(),
         }
     }
@@ -101,8 +108,7 @@ impl<T> SymSparse<T> {
         );
         SymSparse {
             n: self.n,
-            starts: self.starts.clone(),
-            columns: self.columns.clone(),
+            pattern: std::sync::Arc::clone(&self.pattern),
             values,
         }
     }

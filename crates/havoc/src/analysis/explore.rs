@@ -249,7 +249,7 @@ pub fn explore_on<F: Family>(
     let failed = AtomicUsize::new(0);
     let unstable = AtomicUsize::new(0);
     let first_unstable = AtomicUsize::new(usize::MAX);
-    let check_stability = eqs.n() <= crate::modal::STABILITY_CHECK_MAX_DOFS;
+    let plan = crate::plan::Plan::for_equations(eqs);
     let first_failure: Mutex<Option<(usize, String)>> = Mutex::new(None);
     let objective_values: Vec<f64> = (0..count)
         .into_par_iter()
@@ -258,10 +258,9 @@ pub fn explore_on<F: Family>(
             |values, i| {
                 set_design(values, axes, ties, i);
                 let sys = valid(values).then(|| tape.evaluate(values));
-                let buckled = sys.as_ref().is_some_and(|sys| {
-                    check_stability
-                        && matches!(crate::modal::instability(sys, &eqs.massless), Ok(Some(_)))
-                });
+                let buckled = sys
+                    .as_ref()
+                    .is_some_and(|sys| crate::modal::is_unstable(&plan, sys, &eqs.massless));
                 let j = if buckled {
                     unstable.fetch_add(1, Ordering::Relaxed);
                     first_unstable.fetch_min(i, Ordering::Relaxed);

@@ -220,6 +220,22 @@ pub fn stiffness_inertia(
     }
 }
 
+/// Whether a free motion grows at these values, for loops over many parameter sets: K's
+/// sparse factor along `plan` proves stability where K is positive definite (the common case,
+/// at O(nonzeros)); otherwise [`instability`]'s eigenvalues decide up to
+/// [`STABILITY_CHECK_MAX_DOFS`], and above it a negative pivot does (a singular K is taken
+/// as stable there: its factor cannot tell).
+pub fn is_unstable(plan: &havoc_model::plan::Plan, sys: &Evaluated, massless: &[bool]) -> bool {
+    match stiffness_inertia(plan, &sys.k) {
+        StiffnessInertia::PositiveDefinite => false,
+        _ if sys.n <= STABILITY_CHECK_MAX_DOFS => {
+            matches!(instability(sys, massless), Ok(Some(_)))
+        }
+        StiffnessInertia::Negative(_) => true,
+        StiffnessInertia::Undecided => false,
+    }
+}
+
 /// W0201 at the model's name where it is unstable at `values` ([`instability`], from the
 /// eigenvalues of the whole system, up to [`STABILITY_CHECK_MAX_DOFS`]; above, from K's
 /// inertia by [`stiffness_inertia`]); None where it is stable, where the eigenvalues cannot be

@@ -129,6 +129,12 @@ pub fn percentile(sorted: &[f64], p: f64) -> f64 {
 /// The 5th, 50th and 95th percentiles of `values` (reordered), as
 /// [`percentile`] gives them on the sorted values: by selection, O(n).
 fn percentiles(values: &mut [f64]) -> [f64; 3] {
+    if values.len() >= 3 && values.iter().all(|v| v.is_sign_positive() && !v.is_nan()) {
+        // Magnitudes: the bits of non-negative floats order as the floats do, so selection
+        // runs on integers, and the median's selection splits the work of the other two.
+        let keys = havoc_core::lanes::pulp::bytemuck::cast_slice_mut::<f64, u64>(values);
+        return nonnegative_percentiles(keys);
+    }
     PERCENTILES.map(|p| {
         let pos = p / 100.0 * (values.len() - 1) as f64;
         let (i, frac) = (pos.floor() as usize, pos - pos.floor());
@@ -138,6 +144,43 @@ fn percentiles(values: &mut [f64]) -> [f64; 3] {
             _ => at,
         }
     })
+}
+
+/// [`percentiles`] of non-negative values given by their bits (at least 3).
+fn nonnegative_percentiles(keys: &mut [u64]) -> [f64; 3] {
+    let last = (keys.len() - 1) as f64;
+    let [(i1, f1), (i2, f2), (i3, f3)] = PERCENTILES.map(|p| {
+        let pos = p / 100.0 * last;
+        (pos.floor() as usize, pos - pos.floor())
+    });
+    let value = f64::from_bits;
+    let interpolate = |at: u64, next: Option<u64>, frac: f64| match next {
+        Some(next) if frac != 0.0 => value(at) + frac * (value(next) - value(at)),
+        _ => value(at),
+    };
+    let (lower, &mut median, upper) = keys.select_nth_unstable(i2);
+    let above_median = upper.iter().copied().min();
+    let p50 = interpolate(median, above_median, f2);
+    // The 5th percentile's order statistics are in the lower part (or are the median).
+    let p5 = if i1 < i2 {
+        let (_, &mut at, rest) = lower.select_nth_unstable(i1);
+        let next = rest
+            .iter()
+            .copied()
+            .min()
+            .or(Some(median))
+            .map(|m| m.min(median));
+        interpolate(at, next, f1)
+    } else {
+        interpolate(median, above_median, f1)
+    };
+    let p95 = if i3 > i2 {
+        let (_, &mut at, rest) = upper.select_nth_unstable(i3 - i2 - 1);
+        interpolate(at, rest.iter().copied().min(), f3)
+    } else {
+        interpolate(median, above_median, f3)
+    };
+    [p5, p50, p95]
 }
 
 /// Sample `i`'s outputs at `omegas`, output-minor, in the front of `buffer`.
@@ -292,7 +335,7 @@ pub fn run_on<F: Family>(
     let omegas = to_omegas(freqs);
     let rms_omegas = rms_freqs.as_deref().map(to_omegas);
     let most_points = freqs.len().max(rms_omegas.as_ref().map_or(0, Vec::len));
-    let check_stability = eqs.n() <= crate::modal::STABILITY_CHECK_MAX_DOFS;
+    let plan = crate::plan::Plan::for_equations(eqs);
     let first_unstable: std::sync::Mutex<Option<(usize, Vec<f64>)>> = Default::default();
     let (redrawn, unstable) = table
         .par_chunks_mut(row)
@@ -302,9 +345,7 @@ pub fn run_on<F: Family>(
             |scratch, (i, out)| {
                 let values = draw_valid(varied, base, seed, i, valid, &mut scratch.redrawn)?;
                 let sys = tape.evaluate(&values);
-                if check_stability
-                    && matches!(crate::modal::instability(&sys, &eqs.massless), Ok(Some(_)))
-                {
+                if crate::modal::is_unstable(&plan, &sys, &eqs.massless) {
                     out.fill(f64::NAN);
                     let mut first = first_unstable.lock().unwrap_or_else(|p| p.into_inner());
                     if first.as_ref().is_none_or(|(k, _)| i < *k) {
@@ -340,28 +381,42 @@ pub fn run_on<F: Family>(
     if unstable == samples {
         return Err(MonteCarloError::AllUnstable { samples });
     }
-    // Each column's percentiles, in parallel over runs of columns (one
-    // gathering buffer per run: rayon would otherwise make one per column).
-    let run_len = row.div_ceil(4 * rayon::current_num_threads()).max(1);
-    let columns: Vec<[f64; 3]> = (0..row)
+    // Each column's percentiles, in parallel over blocks of columns that share cache lines:
+    // a block's values are gathered from each row at once (one cache line per row, where a
+    // column at a time reads a line per value and uses 8 bytes of it).
+    const BLOCK: usize = 8;
+    let blocks = row.div_ceil(BLOCK);
+    let run_len = blocks.div_ceil(4 * rayon::current_num_threads()).max(1);
+    let columns: Vec<[f64; 3]> = (0..blocks)
         .into_par_iter()
         .with_min_len(run_len)
         .map_init(
-            || Vec::with_capacity(samples),
-            |column, c| {
-                column.clear();
-                // Unstable samples are NaN rows: left out.
-                column.extend(
-                    table
-                        .iter()
-                        .skip(c)
-                        .step_by(row)
-                        .copied()
-                        .filter(|v| !v.is_nan()),
-                );
-                percentiles(column)
+            || {
+                (0..BLOCK)
+                    .map(|_| Vec::with_capacity(samples))
+                    .collect::<Vec<_>>()
+            },
+            |gathered, block| {
+                let first = block * BLOCK;
+                let width = BLOCK.min(row - first);
+                for column in gathered.iter_mut() {
+                    column.clear();
+                }
+                for values in table.chunks_exact(row) {
+                    for (column, &v) in gathered.iter_mut().zip(&values[first..first + width]) {
+                        // Unstable samples are NaN rows: left out.
+                        if !v.is_nan() {
+                            column.push(v);
+                        }
+                    }
+                }
+                gathered[..width]
+                    .iter_mut()
+                    .map(|column| percentiles(column))
+                    .collect::<Vec<_>>()
             },
         )
+        .flatten_iter()
         .collect();
     let magnitude: [Vec<Vec<f64>>; 3] = std::array::from_fn(|k| {
         (0..freqs.len())
@@ -416,6 +471,13 @@ mod tests {
                 let expected = PERCENTILES.map(|p| percentile(&sorted, p));
                 let mut scratch = values.clone();
                 assert_eq!(percentiles(&mut scratch), expected, "n = {n}");
+                // Non-negative values take the integer selection.
+                let magnitudes: Vec<f64> = values.iter().map(|v| v.abs()).collect();
+                let mut sorted = magnitudes.clone();
+                sorted.sort_by(f64::total_cmp);
+                let expected = PERCENTILES.map(|p| percentile(&sorted, p));
+                let mut scratch = magnitudes;
+                assert_eq!(percentiles(&mut scratch), expected, "n = {n}, magnitudes");
             }
         }
     }

@@ -144,7 +144,7 @@ fn solve_block<S: Simd, const W: usize>(
     out: &mut [Complex64],
     redo: &mut [bool],
 ) {
-    let program = s.program();
+    let (program, terms) = (s.program(), s.terms());
     let n = s.n();
     let (zk, zm, zc) = s.slot_values();
     let Scratch {
@@ -182,7 +182,7 @@ fn solve_block<S: Simd, const W: usize>(
                     scale[r] = simd.add_f64s(scale[r], entry[r].norm_sqr(simd));
                 }
             }
-            let (kb, cb) = program.rhs[ready];
+            let (kb, cb) = terms.rhs[ready];
             for r in 0..W {
                 floors[ready][r] = ln::scale(simd, scale[r], havoc_core::PIVOT_TOLERANCE_SQ);
                 y[ready][r] = CLanes::new(ln::splat(simd, kb), ln::scale(simd, w[r], cb));
@@ -254,7 +254,7 @@ fn solve_block<S: Simd, const W: usize>(
     let sys = s.system();
     for (o, value) in outputs.iter_mut().enumerate() {
         *value = [CLanes::zero(simd); W];
-        for &(k, coefficient) in &program.output_terms[o] {
+        for &(k, coefficient) in terms.output(o) {
             let yk = y[k as usize];
             for r in 0..W {
                 value[r].add_scaled(simd, &yk[r], coefficient);

@@ -28,14 +28,17 @@ pub trait Family: Sync {
 #[derive(Clone, Debug)]
 pub struct Interpreted {
     plan: Arc<Plan>,
+    program: Arc<crate::solve::program::Program>,
     n_outputs: usize,
 }
 
 impl Interpreted {
     /// The interpreter of a model's equations.
     pub fn new(eqs: &Equations) -> Interpreted {
+        let plan = Plan::for_equations(eqs);
         Interpreted {
-            plan: Arc::new(Plan::for_equations(eqs)),
+            program: Arc::new(crate::solve::program::Program::new(&plan)),
+            plan: Arc::new(plan),
             n_outputs: eqs.outputs.len(),
         }
     }
@@ -45,7 +48,12 @@ impl Family for Interpreted {
     type Response = Solver;
 
     fn at(&self, _values: &[f64], system: Evaluated) -> Solver {
-        Solver::with_plan(system, Arc::clone(&self.plan), self.n_outputs)
+        Solver::with_program(
+            system,
+            Arc::clone(&self.plan),
+            Arc::clone(&self.program),
+            self.n_outputs,
+        )
     }
 }
 

@@ -8,7 +8,8 @@
 use havoc_model::plan::Plan;
 use havoc_model::Evaluated;
 
-/// The plan's steps in the batched walk's order (indices permuted, as the plan's).
+/// The plan's steps in the batched walk's order (indices permuted, as the plan's): made once
+/// per plan and shared by the solvers of every parameter set.
 #[derive(Clone, Debug)]
 pub(crate) struct Program {
     /// Column c's slots are `column_start[c]..column_start[c + 1]`: its diagonal, then the
@@ -32,19 +33,56 @@ pub(crate) struct Program {
     pub scaled: Vec<bool>,
     /// The backward updates in order: (k, i, slot) for y_k −= l_slot y_i.
     pub backward: Vec<[u32; 3]>,
+}
+
+/// What the batched walk reads of one parameter set's system besides the matrices' slots.
+#[derive(Clone, Debug)]
+pub(crate) struct SystemTerms {
     /// The right-hand side's (kb, cb) at each permuted position.
     pub rhs: Vec<(f64, f64)>,
-    /// Each output's nonzero coefficients: (permuted position, coefficient), ascending.
-    pub output_terms: Vec<Vec<(u32, f64)>>,
+    /// Output o's nonzero coefficients are `outputs[output_start[o]..output_start[o + 1]]`:
+    /// (permuted position, coefficient), ascending.
+    pub output_start: Vec<u32>,
+    /// See `output_start`.
+    pub outputs: Vec<(u32, f64)>,
+}
+
+impl SystemTerms {
+    /// The terms of `sys` in `plan`'s order.
+    pub fn new(plan: &Plan, sys: &Evaluated, n_outputs: usize) -> SystemTerms {
+        let n = plan.n;
+        let rhs = plan.order.iter().map(|&i| (sys.kb[i], sys.cb[i])).collect();
+        let mut output_start = vec![0];
+        let mut outputs = Vec::new();
+        for o in 0..n_outputs {
+            let row = &sys.outputs[o * n..(o + 1) * n];
+            for (k, &i) in plan.order.iter().enumerate() {
+                if row[i] != 0.0 {
+                    outputs.push((k as u32, row[i]));
+                }
+            }
+            output_start.push(outputs.len() as u32);
+        }
+        SystemTerms {
+            rhs,
+            output_start,
+            outputs,
+        }
+    }
+
+    /// Output o's nonzero coefficients.
+    pub fn output(&self, o: usize) -> &[(u32, f64)] {
+        &self.outputs[self.output_start[o] as usize..self.output_start[o + 1] as usize]
+    }
 }
 
 impl Program {
-    /// Lays out `plan` for the system `sys` (whose right-hand side and outputs it reads).
+    /// Lays out `plan`.
     ///
     /// # Panics
     /// If the plan's indices do not fit 32 bits (a model's size is capped far below) or its
     /// slots are not laid out column by column, diagonal first.
-    pub fn new(plan: &Plan, sys: &Evaluated, n_outputs: usize) -> Program {
+    pub fn new(plan: &Plan) -> Program {
         let n = plan.n;
         let index = |i: usize| u32::try_from(i).expect("the plan's indices fit 32 bits");
         let mut column_start = Vec::with_capacity(n + 1);
@@ -88,18 +126,6 @@ impl Program {
             .iter()
             .map(|&(k, i, s)| [index(k), index(i), index(s)])
             .collect();
-        let rhs = plan.order.iter().map(|&i| (sys.kb[i], sys.cb[i])).collect();
-        let output_terms = (0..n_outputs)
-            .map(|o| {
-                let row = &sys.outputs[o * n..(o + 1) * n];
-                plan.order
-                    .iter()
-                    .enumerate()
-                    .filter(|&(_, &i)| row[i] != 0.0)
-                    .map(|(k, &i)| (index(k), row[i]))
-                    .collect()
-            })
-            .collect();
         Program {
             column_start,
             ready_before,
@@ -109,8 +135,6 @@ impl Program {
             forward,
             scaled: steps.scaled.clone(),
             backward,
-            rhs,
-            output_terms,
         }
     }
 }

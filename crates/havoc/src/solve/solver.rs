@@ -7,7 +7,7 @@ use num_complex::Complex64;
 use havoc_model::{Equations, Evaluated};
 
 use crate::plan::{Plan, Substitution};
-use crate::solve::program::Program;
+use crate::solve::program::{Program, SystemTerms};
 
 /// Why a frequency point could not be solved: havoc-core's, shared by every back end.
 pub use havoc_core::SolveError;
@@ -44,7 +44,8 @@ pub const DENSE_FALLBACK_MAX_DOFS: usize = 400;
 pub struct Solver {
     system: Evaluated,
     plan: std::sync::Arc<Plan>,
-    program: Program,
+    program: std::sync::Arc<Program>,
+    terms: SystemTerms,
     m: Vec<f64>,
     c: Vec<f64>,
     k: Vec<f64>,
@@ -66,6 +67,18 @@ impl Solver {
 
     /// A solver for evaluated matrices with a plan made for their pattern.
     pub fn with_plan(system: Evaluated, plan: std::sync::Arc<Plan>, n_outputs: usize) -> Solver {
+        let program = std::sync::Arc::new(Program::new(&plan));
+        Solver::with_program(system, plan, program, n_outputs)
+    }
+
+    /// [`Solver::with_plan`] with the plan's batched layout made already (shared by the
+    /// solvers of many parameter sets).
+    pub(crate) fn with_program(
+        system: Evaluated,
+        plan: std::sync::Arc<Plan>,
+        program: std::sync::Arc<Program>,
+        n_outputs: usize,
+    ) -> Solver {
         let n = system.n;
         let gather = |mat: &havoc_model::SymSparse<f64>| -> Vec<f64> {
             plan.slots
@@ -76,7 +89,8 @@ impl Solver {
         let (m, c, k) = (gather(&system.m), gather(&system.c), gather(&system.k));
         let slots = plan.slots.len();
         Solver {
-            program: Program::new(&plan, &system, n_outputs),
+            terms: SystemTerms::new(&plan, &system, n_outputs),
+            program,
             system,
             m,
             c,
@@ -104,6 +118,11 @@ impl Solver {
     /// The plan laid out for the batched walk.
     pub(crate) fn program(&self) -> &Program {
         &self.program
+    }
+
+    /// The system's right-hand side and outputs in the plan's order.
+    pub(crate) fn terms(&self) -> &SystemTerms {
+        &self.terms
     }
 
     /// K, M and C on the plan's slots (the order of [`Plan::slots`]).
