@@ -318,13 +318,24 @@ fn print_table(rows: &[Value], quick: bool) {
         let (Some(name), Some(t)) = (row["method"].as_str(), row["ns_per_point"].as_f64()) else {
             continue;
         };
-        if name.starts_with("study") || name.starts_with("fit") || name == "arithmetic_limit" {
+        // Rows of other grids have their own tables below.
+        let other = ["study", "fit", "scaling_", "montecarlo_"];
+        if other.iter().any(|p| name.starts_with(p)) || name == "arithmetic_limit" {
             continue;
         }
         let ratio = batched.map_or(String::new(), |b| {
             format!("{:>8.1}x compiled_batched", t / b)
         });
         println!("  {name:<18} {t:>10.1}  {ratio}");
+    }
+    if let (Some(i), Some(c)) = (ns("interpreted_batched"), batched) {
+        println!(
+            "  interpreted_batched is {:.2}x compiled_batched (target 1.5x)",
+            i / c
+        );
+    }
+    if let (Some(i), Some(c)) = (ns("interpreted"), ns("compiled")) {
+        println!("  interpreted is {:.2}x compiled (target 2x)", i / c);
     }
     if let Some(limit) = rows.iter().find(|r| r["method"] == "arithmetic_limit") {
         let l = limit["ns_per_point"].as_f64().unwrap_or(f64::NAN);
@@ -390,7 +401,7 @@ fn print_table(rows: &[Value], quick: bool) {
             "sweep s",
             "modes s"
         );
-        for r in scaling {
+        for r in &scaling {
             println!(
                 "  {:>6} {:>6} {:>10.3} {:>12.1} {:>10} {:>12.3} {:>10.1} {:>10.3} {:>10.3}",
                 r["method"]
@@ -406,6 +417,21 @@ fn print_table(rows: &[Value], quick: bool) {
                 r["sweep_1000_s"].as_f64().unwrap_or(f64::NAN),
                 r["modes_s"].as_f64().unwrap_or(f64::NAN)
             );
+        }
+        for shape in ["scaling_chain", "scaling_tree"] {
+            let at = |n: u64| {
+                scaling
+                    .iter()
+                    .find(|r| r["method"] == shape && r["dofs"].as_u64() == Some(n))
+                    .and_then(|r| r["ns_per_point"].as_f64())
+            };
+            if let (Some(small), Some(large)) = (at(1000), at(10_000)) {
+                println!(
+                    "  {}: per point t(10,000)/t(1,000) = {:.1} (target 12)",
+                    shape.trim_start_matches("scaling_"),
+                    large / small
+                );
+            }
         }
     }
     for row in rows.iter().filter(|r| {
