@@ -5,6 +5,8 @@ use std::path::PathBuf;
 use std::process::{Command, ExitCode};
 
 use clap::{Parser, Subcommand};
+
+mod macro_bench;
 use serde_json::Value;
 
 #[derive(Parser)]
@@ -223,6 +225,13 @@ fn bench(quick: bool, json: bool) -> ExitCode {
         Ok(peer_rows) => rows.extend(peer_rows),
         Err(why) => eprintln!("peers skipped: {why}"),
     }
+    // model!'s compile time: the full run to 500 DOFs (minutes), the quick one to 100.
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let sizes: &[usize] = if quick { &[10, 100] } else { &[10, 100, 500] };
+    match macro_bench::rows(&cargo, &root, sizes) {
+        Ok(macro_rows) => rows.extend(macro_rows),
+        Err(why) => eprintln!("model! compile times skipped: {why}"),
+    }
     if json {
         for row in &rows {
             println!("{row}");
@@ -433,6 +442,15 @@ fn print_table(rows: &[Value], quick: bool) {
                 );
             }
         }
+    }
+    for row in rows.iter().filter(|r| r["method"] == "model_macro") {
+        println!(
+            "model! of a {}-DOF chain: {:.1} s to build the crate (expansion and release build), {} KB of emitted source, {} KB rlib",
+            row["dofs"],
+            row["seconds"].as_f64().unwrap_or(f64::NAN),
+            row["source_bytes"].as_u64().unwrap_or(0) / 1024,
+            row["rlib_bytes"].as_u64().unwrap_or(0) / 1024
+        );
     }
     for row in rows.iter().filter(|r| {
         r["method"]

@@ -82,12 +82,28 @@ impl Parts {
             .collect();
 
         // Dense matrices for modal and time-domain work.
+        // Zeros and the structural nonzeros assigned: source linear in the entries (a dense
+        // literal of a 500-DOF model is 750,000 expressions, 92 % of its module).
         let mat = |m: &havoc_model::SymSparse<Expr>| {
-            let rows = (0..m.n()).map(|i| {
-                let cells = (0..m.n()).map(|j| expr(&m.at(i, j), names));
-                quote!([#(#cells),*])
+            let size = proc_macro2::Literal::usize_suffixed(m.n());
+            let entries = m.upper().map(|(row, col, e)| {
+                let value = expr(e, names);
+                let (i, j) = (
+                    proc_macro2::Literal::usize_suffixed(row),
+                    proc_macro2::Literal::usize_suffixed(col),
+                );
+                if row == col {
+                    quote!(__m[#i][#j] = #value;)
+                } else {
+                    quote!(__m[#i][#j] = #value; __m[#j][#i] = __m[#i][#j];)
+                }
             });
-            quote!([#(#rows),*])
+            quote!({
+                #[allow(unused_mut)]
+                let mut __m = [[0.0f64; #size]; #size];
+                #(#entries)*
+                __m
+            })
         };
         let (m_tok, c_tok, k_tok) = (mat(&eqs.m), mat(&eqs.c), mat(&eqs.k));
         let kb_tok: Vec<TokenStream> = eqs.kb.iter().map(|e| expr(e, names)).collect();

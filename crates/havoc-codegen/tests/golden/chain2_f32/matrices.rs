@@ -27,9 +27,31 @@ pub fn matrices(__p: &Params) -> Matrices {
     let k2: f64 = __p.k2;
     let c2: f64 = __p.c2;
     Matrices {
-        m: [[m1, 0.0], [0.0, m2]],
-        c: [[(c1 + c2), ((-1.0) * c2)], [((-1.0) * c2), c2]],
-        k: [[(k1 + k2), ((-1.0) * k2)], [((-1.0) * k2), k2]],
+        m: {
+            #[allow(unused_mut)]
+            let mut __m = [[0.0f64; 2usize]; 2usize];
+            __m[0usize][0usize] = m1;
+            __m[1usize][1usize] = m2;
+            __m
+        },
+        c: {
+            #[allow(unused_mut)]
+            let mut __m = [[0.0f64; 2usize]; 2usize];
+            __m[0usize][0usize] = (c1 + c2);
+            __m[0usize][1usize] = ((-1.0) * c2);
+            __m[1usize][0usize] = __m[0usize][1usize];
+            __m[1usize][1usize] = c2;
+            __m
+        },
+        k: {
+            #[allow(unused_mut)]
+            let mut __m = [[0.0f64; 2usize]; 2usize];
+            __m[0usize][0usize] = (k1 + k2);
+            __m[0usize][1usize] = ((-1.0) * k2);
+            __m[1usize][0usize] = __m[0usize][1usize];
+            __m[1usize][1usize] = k2;
+            __m
+        },
         kb: [k1, -0.0],
         cb: [c1, -0.0],
         kbb: k1,
