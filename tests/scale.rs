@@ -430,8 +430,19 @@ fn modes_lists_the_lowest_modes_of_a_large_model() {
         "{}",
         run.stderr
     );
+    let text = havoc(&["info", path.to_str().unwrap()]);
+    assert!(
+        text.stdout
+            .contains("(400 DOFs in all; `--format json` lists the order)")
+            && text
+                .stdout
+                .contains("the lowest 20, by shift-invert Arnoldi"),
+        "{}",
+        text.stdout
+    );
     let info = havoc_tests::havoc_json(&["info", path.to_str().unwrap(), "--format", "json"]);
     assert_eq!(info["undamped_modes_listed"], "lowest");
+    assert_eq!(info["plan"]["order"].as_array().unwrap().len(), n);
     assert_eq!(
         info["undamped_natural_hz"].as_array().unwrap().len(),
         havoc::lowest_modes::DEFAULT_COUNT

@@ -177,7 +177,18 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         .map(|&i| model.dofs[i].name.as_str())
         .collect();
     writeln!(out, "\nelimination plan (LDLᵀ of Z(ω)):")?;
-    writeln!(out, "  order   {}", order.join(" → "))?;
+    // A long order is shortened on one line; `--format json` lists all of it.
+    const SHOWN: usize = 40;
+    if order.len() > SHOWN {
+        writeln!(
+            out,
+            "  order   {} → … ({} DOFs in all; `--format json` lists the order)",
+            order[..SHOWN].join(" → "),
+            order.len()
+        )?;
+    } else {
+        writeln!(out, "  order   {}", order.join(" → "))?;
+    }
     writeln!(
         out,
         "  {} slots ({} fill-in), elimination tree height {}",
