@@ -448,3 +448,29 @@ fn modes_lists_the_lowest_modes_of_a_large_model() {
         havoc::lowest_modes::DEFAULT_COUNT
     );
 }
+
+/// The dense analyses refuse a model above their size with a clear error instead of trying to
+/// allocate its dense matrices; the sparse ones run.
+#[test]
+fn dense_analyses_refuse_models_above_their_size() {
+    let n = havoc::modal::DENSE_ANALYSIS_MAX_DOFS + 1;
+    let path = scratch_file("scale", "big.havoc", chain_text(n, &[n - 1]));
+    let p = path.to_str().unwrap();
+    for args in [
+        vec!["matrices", p],
+        vec!["sensitivity", p, "--objective", "rms:T3000:1:100"],
+        vec!["simulate", p, "--sine", "10:0.001:0.1"],
+    ] {
+        let run = havoc(&args);
+        assert_ne!(run.code, 0, "{args:?}");
+        assert!(
+            run.stderr.contains(&format!(
+                "of a model with {n} DOFs would need dense matrices"
+            )) && run.stderr.contains("it is done up to 3000 DOFs"),
+            "{args:?}: {}",
+            run.stderr
+        );
+    }
+    let run = havoc(&["modes", p, "--count", "3"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+}

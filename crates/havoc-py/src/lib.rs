@@ -436,6 +436,8 @@ impl Model {
     /// matrices() -> dict: "M", "C", "K" (n x n), "kb", "cb" (n), "kbb", "cbb", "mbb" (floats), SI,
     /// in the order of `dofs`; M q'' + C q' + K q = kb x0 + cb x0'.
     fn matrices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        havoc::modal::require_dense("matrices() (dense M, C and K)", self.eqs.n())
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let e = self.eqs.evaluate(&self.values);
         let n = e.n;
         let square = |m: &[f64]| -> PyResult<Bound<'py, PyArray2<f64>>> {

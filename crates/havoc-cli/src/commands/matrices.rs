@@ -34,6 +34,8 @@ pub struct Args {
 /// Runs `havoc matrices`.
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
     let l = load(&args.model, err)?;
+    havoc::modal::require_dense("`havoc matrices` (dense M, C and K)", l.eqs.n())
+        .map_err(|e| Failure::Error(format!("error: {e}")))?;
     let num = l.eqs.evaluate(&l.values);
     let n = num.n;
     let rows =

@@ -57,6 +57,8 @@ fn parse_range(text: &str) -> Result<(f64, f64), Failure> {
 /// Runs `havoc tune-dva`.
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
     let l = load(&args.model, err)?;
+    havoc::modal::require_dense("absorber tuning (dense modes and sensitivities)", l.eqs.n())
+        .map_err(|e| Failure::Error(format!("error: {e}")))?;
     crate::common::warn_if_unstable(&l, err);
     let goal = crate::goal::parse("--objective", &args.objective, &l.model, err)?;
     let objective = *goal.band();

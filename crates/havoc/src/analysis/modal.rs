@@ -27,6 +27,35 @@ pub enum ModalError {
     /// The eigenvalue solver gave up.
     #[error("the eigenvalue solver did not converge: {0}")]
     NoConvergence(String),
+    /// A dense analysis of a model too large for it.
+    #[error("{what} of a model with {dofs} DOFs would need dense matrices of {megabytes} MB or more; it is done up to {max} DOFs", max = DENSE_ANALYSIS_MAX_DOFS)]
+    TooLarge {
+        /// What was asked.
+        what: &'static str,
+        /// The model's DOFs.
+        dofs: usize,
+        /// The memory of one dense complex n × n matrix (MB).
+        megabytes: u64,
+    },
+}
+
+/// The largest model the dense analyses take (the time domain's state space, the dense
+/// eigensolvers, sensitivities): their memory grows with n² and their time with n³
+/// (3,000 DOFs: 144 MB a complex matrix, minutes for the eigenvalues). Larger models have
+/// the sparse paths: sweeps, band RMS, Monte Carlo, `modes` by shift-invert Arnoldi.
+pub const DENSE_ANALYSIS_MAX_DOFS: usize = 3000;
+
+/// An error unless a model of `n` DOFs is within [`DENSE_ANALYSIS_MAX_DOFS`] for `what`.
+pub fn require_dense(what: &'static str, n: usize) -> Result<(), ModalError> {
+    if n <= DENSE_ANALYSIS_MAX_DOFS {
+        Ok(())
+    } else {
+        Err(ModalError::TooLarge {
+            what,
+            dofs: n,
+            megabytes: (n as u64).saturating_mul(n as u64).saturating_mul(16) / 1_000_000,
+        })
+    }
 }
 
 /// Undamped modes, sorted by frequency.
@@ -50,6 +79,7 @@ fn matrix(data: &havoc_model::SymSparse<f64>) -> DMatrix<f64> {
 /// Computes the undamped modes; `massless[i]` marks junction nodes.
 pub fn undamped_modes(sys: &Evaluated, massless: &[bool]) -> Result<UndampedModes, ModalError> {
     let n = sys.n;
+    require_dense("the dense undamped modes", n)?;
     let k = matrix(&sys.k);
     let m = matrix(&sys.m);
     let massive: Vec<usize> = (0..n).filter(|&i| !massless[i]).collect();
@@ -291,6 +321,7 @@ pub struct DampedMode {
 /// are listed once (positive imaginary part), sorted by natural frequency.
 pub fn damped_modes(sys: &Evaluated, massless: &[bool]) -> Result<Vec<DampedMode>, ModalError> {
     use num_complex::Complex64;
+    require_dense("the dense damped modes", sys.n)?;
     let ss = crate::timedomain::StateSpace::new(sys, massless)?;
     let size = ss.a.nrows();
     let a = faer::Mat::<f64>::from_fn(size, size, |i, j| ss.a[(i, j)]);

@@ -131,6 +131,7 @@ impl StateSpace {
     /// Builds the state-space form; `massless[i]` marks junction nodes.
     pub fn new(sys: &Evaluated, massless: &[bool]) -> Result<StateSpace, ModalError> {
         let n = sys.n;
+        crate::modal::require_dense("the time domain's state space", n)?;
         let m = DMatrix::from_row_slice(n, n, &sys.m.to_dense());
         let c = DMatrix::from_row_slice(n, n, &sys.c.to_dense());
         let k = DMatrix::from_row_slice(n, n, &sys.k.to_dense());
