@@ -192,27 +192,7 @@ pub fn lowest_damped_modes(
             if lambda.im < -1e-9 * lambda.norm() {
                 return None;
             }
-            let mut shape = z[..n].to_vec();
-            let largest = shape
-                .iter()
-                .copied()
-                .max_by(|a, b| a.norm().total_cmp(&b.norm()))
-                .unwrap_or(Complex64::new(1.0, 0.0));
-            if largest.norm() > 0.0 {
-                shape.iter_mut().for_each(|s| *s /= largest);
-            }
-            let norm = lambda.norm();
-            Some(DampedMode {
-                natural_hz: norm / (2.0 * std::f64::consts::PI),
-                damped_hz: lambda.im.max(0.0) / (2.0 * std::f64::consts::PI),
-                damping_ratio: if norm > 0.0 {
-                    -lambda.re / norm + 0.0
-                } else {
-                    0.0
-                },
-                eigenvalue: lambda,
-                shape,
-            })
+            Some(DampedMode::new(lambda, z[..n].to_vec()))
         })
         .collect();
     modes.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));

@@ -316,6 +316,39 @@ pub struct DampedMode {
     pub shape: Vec<num_complex::Complex64>,
 }
 
+impl DampedMode {
+    /// The mode of eigenvalue `lambda` (1/s) and shape `shape` over the DOFs, which is scaled
+    /// so that its largest entry is 1.
+    pub fn new(
+        lambda: num_complex::Complex64,
+        mut shape: Vec<num_complex::Complex64>,
+    ) -> DampedMode {
+        let largest = shape
+            .iter()
+            .copied()
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+            .unwrap_or(num_complex::Complex64::new(1.0, 0.0));
+        if largest.norm() > 0.0 {
+            for s in &mut shape {
+                *s /= largest;
+            }
+        }
+        let norm = lambda.norm();
+        DampedMode {
+            natural_hz: norm / (2.0 * std::f64::consts::PI),
+            damped_hz: lambda.im.max(0.0) / (2.0 * std::f64::consts::PI),
+            // `+ 0.0` turns the −0 of an undamped mode into 0.
+            damping_ratio: if norm > 0.0 {
+                -lambda.re / norm + 0.0
+            } else {
+                0.0
+            },
+            eigenvalue: lambda,
+            shape,
+        }
+    }
+}
+
 /// Damped modes from the eigenvalues of the state matrix (massless nodes are
 /// first-order states there, see [`crate::timedomain`]). Oscillatory modes
 /// are listed once (positive imaginary part), sorted by natural frequency.
@@ -354,29 +387,7 @@ pub fn damped_modes(sys: &Evaluated, massless: &[bool]) -> Result<Vec<DampedMode
             let v = vectors[(2 * nm + i, k)];
             shape[d] = Complex64::new(v.re, v.im);
         }
-        let largest = shape
-            .iter()
-            .copied()
-            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
-            .unwrap_or(Complex64::new(1.0, 0.0));
-        if largest.norm() > 0.0 {
-            for s in &mut shape {
-                *s /= largest;
-            }
-        }
-        let norm = lambda.norm();
-        modes.push(DampedMode {
-            natural_hz: norm / (2.0 * std::f64::consts::PI),
-            damped_hz: lambda.im.max(0.0) / (2.0 * std::f64::consts::PI),
-            // `+ 0.0` turns the −0 of an undamped mode into 0.
-            damping_ratio: if norm > 0.0 {
-                -lambda.re / norm + 0.0
-            } else {
-                0.0
-            },
-            eigenvalue: lambda,
-            shape,
-        });
+        modes.push(DampedMode::new(lambda, shape));
     }
     modes.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
     Ok(modes)
