@@ -44,6 +44,10 @@ const RIGID: f64 = 1e-8;
 /// The most Arnoldi steps tried before giving up.
 const MAX_STEPS: usize = 2000;
 
+/// The most memory the Arnoldi basis may take (bytes): it bounds the steps of a large model
+/// (a 100,000-DOF model's damped basis is 3.2 MB a vector).
+const MAX_BASIS_BYTES: usize = 512 << 20;
+
 /// The lowest modes and how well they converged.
 #[derive(Clone, Debug)]
 pub struct Lowest<T> {
@@ -272,7 +276,11 @@ fn converge(
     apply: &dyn Fn(&[Complex64], &mut [Complex64]),
     listed: impl Fn(Complex64) -> Option<bool>,
 ) -> Result<(Vec<Pair>, f64, usize), ModalError> {
-    let mut steps = (4 * count + 20).max(40).min(size);
+    let most = MAX_STEPS
+        .min(MAX_BASIS_BYTES / (size * std::mem::size_of::<Complex64>()).max(1))
+        .max(2)
+        .min(size);
+    let mut steps = (4 * count + 20).max(40).min(most);
     loop {
         let run = arnoldi(size, steps, apply)?;
         let mut order: Vec<(f64, bool, usize)> = run
@@ -309,12 +317,12 @@ fn converge(
                 .collect();
             return Ok((pairs, worst, steps));
         }
-        if steps >= size.min(MAX_STEPS) {
+        if steps >= most {
             return Err(ModalError::NoConvergence(format!(
-                "the lowest {count} modes did not converge in {steps} Arnoldi steps"
+                "the lowest {count} modes did not converge in {steps} Arnoldi steps (the most this model's size allows; ask for fewer with --count)"
             )));
         }
-        steps = (2 * steps).min(size).min(MAX_STEPS);
+        steps = (2 * steps).min(most);
     }
 }
 
