@@ -411,6 +411,22 @@ fn modes_lists_the_lowest_modes_of_a_large_model() {
     assert!(run
         .stdout
         .contains("the lowest 20 modes of each kind, by shift-invert Arnoldi"));
+    // A tenth of the modes or more: the dense solvers, truncated.
+    let many = havoc_tests::havoc_json(&[
+        "modes",
+        path.to_str().unwrap(),
+        "--count",
+        "40",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(many["method"], "dense");
+    assert_eq!(many["undamped"].as_array().unwrap().len(), 40);
+    let (dense_f, arnoldi_f) = (
+        many["undamped"][4]["natural_hz"].as_f64().unwrap(),
+        undamped[4]["natural_hz"].as_f64().unwrap(),
+    );
+    assert!(rel(dense_f, arnoldi_f) < 1e-9, "{dense_f} vs {arnoldi_f}");
     let small = havoc_tests::model_path("hand8");
     let doc = havoc_tests::havoc_json(&[
         "modes",

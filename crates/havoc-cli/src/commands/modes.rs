@@ -20,7 +20,8 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
     format: TextOrJson,
     /// List only the lowest K modes of each kind. Models above 300 DOFs are solved for their
-    /// lowest modes only (by shift-invert Arnoldi on the sparse factor), 20 unless told.
+    /// lowest modes only (by shift-invert Arnoldi on the sparse factor), 20 unless told; a K of
+    /// a tenth of the DOFs or more takes the dense solvers (up to 3,000 DOFs).
     #[arg(long, value_name = "K")]
     count: Option<usize>,
 }
@@ -40,7 +41,12 @@ fn listed(
 ) -> Result<Listed, Failure> {
     use havoc::lowest_modes as lowest;
     let error = |e: havoc::modal::ModalError| Failure::Error(format!("error: {e}"));
-    if num.n <= lowest::DENSE_MODES_MAX_DOFS {
+    // Many of a large model's modes are cheaper from the dense solvers (within their size) than
+    // from a subspace of that many Arnoldi steps: 10.6 s against 2 minutes for every mode of a
+    // 1,000-DOF chain.
+    let many = count.is_some_and(|k| k.saturating_mul(10) >= num.n)
+        && num.n <= havoc::modal::DENSE_ANALYSIS_MAX_DOFS;
+    if num.n <= lowest::DENSE_MODES_MAX_DOFS || many {
         let mut undamped = havoc::modal::undamped_modes(num, &l.eqs.massless).map_err(error)?;
         let mut damped = havoc::modal::damped_modes(num, &l.eqs.massless).map_err(error)?;
         if let Some(k) = count {
