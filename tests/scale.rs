@@ -298,9 +298,10 @@ fn the_lowest_modes_of_a_large_chain_match_its_closed_forms() {
     let model = load_text(&uniform_chain(n, "k = 2e4 N/m, c = 15 N*s/m"));
     let eqs = havoc_model::derive(&model);
     let count = 12;
+    let solver = havoc::Solver::new(&eqs, &model.defaults());
     let undamped =
-        havoc::lowest_modes::lowest_undamped_modes(&eqs, &model.defaults(), count).unwrap();
-    let damped = havoc::lowest_modes::lowest_damped_modes(&eqs, &model.defaults(), count).unwrap();
+        havoc::lowest_modes::lowest_undamped_modes(&solver, &eqs.massless, count).unwrap();
+    let damped = havoc::lowest_modes::lowest_damped_modes(&solver, count).unwrap();
     assert_eq!(undamped.modes.freqs_hz.len(), count);
     assert_eq!(damped.modes.len(), count);
     let (k, m, c): (f64, f64, f64) = (2e4, 0.5, 15.0);
@@ -349,8 +350,9 @@ fn the_lowest_modes_equal_the_dense_ones() {
         let dense_u = havoc::modal::undamped_modes(&num, &eqs.massless).unwrap();
         let dense_d = havoc::modal::damped_modes(&num, &eqs.massless).unwrap();
         let count = 6;
-        let u = havoc::lowest_modes::lowest_undamped_modes(&eqs, &values, count).unwrap();
-        let d = havoc::lowest_modes::lowest_damped_modes(&eqs, &values, count).unwrap();
+        let solver = havoc::Solver::new(&eqs, &values);
+        let u = havoc::lowest_modes::lowest_undamped_modes(&solver, &eqs.massless, count).unwrap();
+        let d = havoc::lowest_modes::lowest_damped_modes(&solver, count).unwrap();
         for (j, want_d) in dense_d.iter().enumerate().take(count) {
             let (got, want) = (u.modes.freqs_hz[j], dense_u.freqs_hz[j]);
             assert!(

@@ -36,47 +36,27 @@ impl Shape {
         }
     }
 
-    /// The model text of `n` masses.
+    /// The model text of `n` masses: mass i > 0 linked to its parent (i − 1 in a chain,
+    /// (i − 1)/2 in a tree), mass 0 to the input, the output at the last mass.
     pub fn text(self, n: usize) -> String {
-        match self {
-            Shape::Chain => chain_text(n),
-            Shape::Tree => tree_text(n),
+        let name = self.name();
+        let mut text = format!("model {name} {{\n    input base: x;\n");
+        for i in 0..n {
+            text.push_str(&format!("    mass m{i} = 0.5 kg;\n"));
         }
+        text.push_str("    link l0: base -- m0 { k = 2e4 N/m, c = 15 N*s/m }\n");
+        for i in 1..n {
+            let parent = match self {
+                Shape::Chain => i - 1,
+                Shape::Tree => (i - 1) / 2,
+            };
+            text.push_str(&format!(
+                "    link l{i}: m{parent} -- m{i} {{ k = 2e4 N/m, c = 15 N*s/m }}\n"
+            ));
+        }
+        text.push_str(&format!("    output T = m{} / base;\n}}\n", n - 1));
+        text
     }
-}
-
-/// The binary tree's model text.
-pub fn tree_text(n: usize) -> String {
-    let mut text = String::from("model tree {\n    input base: x;\n");
-    for i in 0..n {
-        text.push_str(&format!("    mass m{i} = 0.5 kg;\n"));
-    }
-    text.push_str("    link l0: base -- m0 { k = 2e4 N/m, c = 15 N*s/m }\n");
-    for i in 1..n {
-        text.push_str(&format!(
-            "    link l{i}: m{} -- m{i} {{ k = 2e4 N/m, c = 15 N*s/m }}\n",
-            (i - 1) / 2
-        ));
-    }
-    text.push_str(&format!("    output T = m{} / base;\n}}\n", n - 1));
-    text
-}
-
-/// The chain's model text.
-pub fn chain_text(n: usize) -> String {
-    let mut text = String::from("model chain {\n    input base: x;\n");
-    for i in 0..n {
-        text.push_str(&format!("    mass m{i} = 0.5 kg;\n"));
-    }
-    text.push_str("    link l0: base -- m0 { k = 2e4 N/m, c = 15 N*s/m }\n");
-    for i in 1..n {
-        text.push_str(&format!(
-            "    link l{i}: m{} -- m{i} {{ k = 2e4 N/m, c = 15 N*s/m }}\n",
-            i - 1
-        ));
-    }
-    text.push_str(&format!("    output T = m{} / base;\n}}\n", n - 1));
-    text
 }
 
 /// One size's row: setup seconds, ns per point of a 1,000-point batched sweep, the factor's
@@ -114,8 +94,12 @@ pub fn row(shape: Shape, n: usize) -> Result<Value, String> {
     // Peak memory of the setup and solve, before the CLI's sweep loads its own copy.
     let peak_rss_mb = crate::study::peak_rss_bytes().map(|b| b as f64 / 1048576.0);
     drop(solver);
-    let sweep_s = cli_seconds(&text, &["sweep", "--freq", "1:500", "--points", "1000"])?;
-    let modes_s = cli_seconds(&text, &["modes"])?;
+    let path = std::env::temp_dir().join(format!("havoc-scaling-{}.havoc", std::process::id()));
+    std::fs::write(&path, &text).map_err(|e| e.to_string())?;
+    let timed = cli_seconds(&path, &["sweep", "--freq", "1:500", "--points", "1000"])
+        .and_then(|sweep| Ok((sweep, cli_seconds(&path, &["modes"])?)));
+    let _ = std::fs::remove_file(&path);
+    let (sweep_s, modes_s) = timed?;
     Ok(json!({
         "method": format!("scaling_{}", shape.name()),
         "dofs": n,
@@ -135,9 +119,7 @@ pub fn row(shape: Shape, n: usize) -> Result<Value, String> {
 
 /// Wall time of `havoc COMMAND FILE FLAGS...` (e.g. a 1,000-point sweep, or `modes`) in this
 /// process, from reading the file to the last line written (to a sink): what a user waits for.
-fn cli_seconds(text: &str, command: &[&str]) -> Result<f64, String> {
-    let path = std::env::temp_dir().join(format!("havoc-scaling-{}.havoc", std::process::id()));
-    std::fs::write(&path, text).map_err(|e| e.to_string())?;
+fn cli_seconds(path: &std::path::Path, command: &[&str]) -> Result<f64, String> {
     let mut argv: Vec<String> = vec!["havoc".into(), command[0].into()];
     argv.push(path.to_str().unwrap_or("").into());
     argv.extend(command[1..].iter().map(|s| s.to_string()));
@@ -145,7 +127,6 @@ fn cli_seconds(text: &str, command: &[&str]) -> Result<f64, String> {
     let start = Instant::now();
     let code = havoc_cli::run(&argv, &mut out, &mut err);
     let seconds = start.elapsed().as_secs_f64();
-    let _ = std::fs::remove_file(&path);
     if code != 0 {
         return Err(String::from_utf8_lossy(&err).into_owned());
     }

@@ -237,7 +237,9 @@ fn undamped(
     if num.n <= lowest::DENSE_MODES_MAX_DOFS {
         havoc::modal::undamped_modes(num, &l.eqs.massless)
     } else {
-        lowest::lowest_undamped_modes(&l.eqs, &l.values, lowest::DEFAULT_COUNT).map(|m| m.modes)
+        let solver = havoc::Solver::new(&l.eqs, &l.values);
+        lowest::lowest_undamped_modes(&solver, &l.eqs.massless, lowest::DEFAULT_COUNT)
+            .map(|m| m.modes)
     }
 }
 

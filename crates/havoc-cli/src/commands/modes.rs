@@ -63,8 +63,9 @@ fn listed(
         });
     }
     let k = count.unwrap_or(lowest::DEFAULT_COUNT);
-    let u = lowest::lowest_undamped_modes(&l.eqs, &l.values, k).map_err(error)?;
-    let d = lowest::lowest_damped_modes(&l.eqs, &l.values, k).map_err(error)?;
+    let solver = havoc::Solver::new(&l.eqs, &l.values);
+    let u = lowest::lowest_undamped_modes(&solver, &l.eqs.massless, k).map_err(error)?;
+    let d = lowest::lowest_damped_modes(&solver, k).map_err(error)?;
     Ok(Listed {
         undamped: u.modes,
         damped: d.modes,

@@ -20,7 +20,7 @@
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
-use havoc_model::{Equations, SymSparse};
+use havoc_model::SymSparse;
 
 use crate::modal::{DampedMode, ModalError, StiffnessInertia, UndampedModes};
 use crate::solver::{Factored, Solver};
@@ -59,17 +59,17 @@ pub struct Lowest<T> {
     pub steps: usize,
 }
 
-/// The `count` lowest undamped modes (mass-normalised shapes, nodes following statically),
-/// sorted by ω² as [`crate::modal::undamped_modes`] sorts them.
+/// The `count` lowest undamped modes of the model `solver` solves (`massless[i]` marks its
+/// junction nodes; mass-normalised shapes, nodes following statically), sorted by ω² as
+/// [`crate::modal::undamped_modes`] sorts them.
 pub fn lowest_undamped_modes(
-    eqs: &Equations,
-    values: &[f64],
+    solver: &Solver,
+    massless: &[bool],
     count: usize,
 ) -> Result<Lowest<UndampedModes>, ModalError> {
-    let solver = Solver::new(eqs, values);
     let sys = solver.system();
     let n = sys.n;
-    let massive = eqs.massless.iter().filter(|m| !**m).count();
+    let massive = massless.iter().filter(|m| !**m).count();
     let count = count.min(massive);
     if count == 0 {
         return Ok(Lowest {
@@ -82,11 +82,11 @@ pub fn lowest_undamped_modes(
             steps: 0,
         });
     }
-    let omega0 = shift(&solver);
-    let factor = factor(&solver, omega0, false)?;
+    let omega0 = shift(solver);
+    let factor = factor(solver, omega0, false)?;
     let apply = |x: &[Complex64], out: &mut [Complex64]| {
         out.iter_mut().for_each(|v| *v = Complex64::new(0.0, 0.0));
-        add_mul(&sys.m, x, out, 1.0);
+        add_mul(&sys.m, x, out, Complex64::new(1.0, 0.0));
         factor.solve_in_place(out);
     };
     let accept = |theta: Complex64| -> Option<f64> {
@@ -149,27 +149,26 @@ pub fn lowest_undamped_modes(
     })
 }
 
-/// The `count` lowest damped modes (oscillatory ones once, with positive imaginary part),
-/// sorted by natural frequency as [`crate::modal::damped_modes`] sorts them.
+/// The `count` lowest damped modes of the model `solver` solves (oscillatory ones once, with
+/// positive imaginary part), sorted by natural frequency as [`crate::modal::damped_modes`]
+/// sorts them.
 pub fn lowest_damped_modes(
-    eqs: &Equations,
-    values: &[f64],
+    solver: &Solver,
     count: usize,
 ) -> Result<Lowest<Vec<DampedMode>>, ModalError> {
-    let solver = Solver::new(eqs, values);
     let sys = solver.system();
     let n = sys.n;
-    let omega0 = shift(&solver);
+    let omega0 = shift(solver);
     let sigma = Complex64::new(0.0, omega0);
-    let factor = factor(&solver, omega0, true)?;
+    let factor = factor(solver, omega0, true)?;
     // (a, b) ↦ (q, a + σq), (K + σC + σ²M) q = −M b − (C + σM) a.
     let apply = |z: &[Complex64], out: &mut [Complex64]| {
         let (a, b) = z.split_at(n);
         let (q, v) = out.split_at_mut(n);
         q.iter_mut().for_each(|x| *x = Complex64::new(0.0, 0.0));
-        add_mul(&sys.m, b, q, -1.0);
-        add_mul_complex(&sys.c, a, q, Complex64::new(-1.0, 0.0));
-        add_mul_complex(&sys.m, a, q, -sigma);
+        add_mul(&sys.m, b, q, Complex64::new(-1.0, 0.0));
+        add_mul(&sys.c, a, q, Complex64::new(-1.0, 0.0));
+        add_mul(&sys.m, a, q, -sigma);
         factor.solve_in_place(q);
         for ((vi, ai), qi) in v.iter_mut().zip(a).zip(q.iter()) {
             *vi = ai + sigma * qi;
@@ -241,18 +240,7 @@ fn factor(solver: &Solver, omega0: f64, damped: bool) -> Result<Factored, ModalE
 }
 
 /// out += scale · A x for a symmetric sparse A.
-fn add_mul(a: &SymSparse<f64>, x: &[Complex64], out: &mut [Complex64], scale: f64) {
-    for (i, j, &v) in a.upper() {
-        let v = v * scale;
-        out[i] += x[j] * v;
-        if i != j {
-            out[j] += x[i] * v;
-        }
-    }
-}
-
-/// out += scale · A x, complex scale.
-fn add_mul_complex(a: &SymSparse<f64>, x: &[Complex64], out: &mut [Complex64], scale: Complex64) {
+fn add_mul(a: &SymSparse<f64>, x: &[Complex64], out: &mut [Complex64], scale: Complex64) {
     for (i, j, &v) in a.upper() {
         let v = scale * v;
         out[i] += x[j] * v;

@@ -145,6 +145,8 @@ fn solve_block<S: Simd, const W: usize>(
     redo: &mut [bool],
 ) {
     let (program, terms) = (s.program(), s.terms());
+    // Whether y_k is scaled by 1/d_k (false: it is exactly 0 after the forward sweep).
+    let scaled = &s.plan().substitution.scaled;
     let n = s.n();
     let (zk, zm, zc) = s.slot_values();
     let Scratch {
@@ -228,7 +230,7 @@ fn solve_block<S: Simd, const W: usize>(
                 target[r].sub_mul(simd, &l[r], &yk[r]);
             }
         }
-        if program.scaled[k] {
+        if scaled[k] {
             for r in 0..W {
                 y[k][r].mul_assign(simd, &recip[r]);
             }

@@ -29,8 +29,6 @@ pub(crate) struct Program {
     pub forward_start: Vec<u32>,
     /// See `forward_start`.
     pub forward: Vec<[u32; 2]>,
-    /// Whether y_k is scaled by 1/d_k (false: it is exactly 0 after the forward sweep).
-    pub scaled: Vec<bool>,
     /// The backward updates in order: (k, i, slot) for y_k −= l_slot y_i.
     pub backward: Vec<[u32; 3]>,
 }
@@ -133,7 +131,6 @@ impl Program {
             targets,
             forward_start,
             forward,
-            scaled: steps.scaled.clone(),
             backward,
         }
     }

@@ -234,14 +234,24 @@ impl Solver {
     /// dense Z would cost n² per frequency.
     fn sparse_one_norm(&self, omega: f64) -> f64 {
         let mut columns = vec![0.0; self.n()];
-        for (s, &(r, c)) in self.plan.slots.iter().enumerate() {
-            let v = Complex64::new(self.k[s] - omega * omega * self.m[s], omega * self.c[s]).norm();
-            columns[c] += v;
-            if r != c {
-                columns[r] += v;
+        for (i, j, z) in self.z_entries(omega) {
+            let v = z.norm();
+            columns[j] += v;
+            if i != j {
+                columns[i] += v;
             }
         }
         columns.into_iter().fold(0.0, f64::max)
+    }
+
+    /// Z(ω)'s entries on the plan's slots, (row, column, value) in the model's DOF order, one
+    /// per slot: the lower triangle of the permuted factor, each standing for its mirror too.
+    fn z_entries(&self, omega: f64) -> impl Iterator<Item = (usize, usize, Complex64)> + '_ {
+        let order = &self.plan.order;
+        self.plan.slots.iter().enumerate().map(move |(s, &(r, c))| {
+            let z = Complex64::new(self.k[s] - omega * omega * self.m[s], omega * self.c[s]);
+            (order[r], order[c], z)
+        })
     }
 
     fn dense_z(&self, omega: f64) -> DMatrix<Complex64> {
@@ -308,11 +318,8 @@ impl Solver {
 
     /// ‖Z x − b‖₁ from the plan's slots.
     fn sparse_residual_norm(&self, omega: f64, x: &[Complex64], b: &[Complex64]) -> f64 {
-        let order = &self.plan.order;
         let mut r = b.iter().map(|v| -v).collect::<Vec<_>>();
-        for (s, &(row, col)) in self.plan.slots.iter().enumerate() {
-            let z = Complex64::new(self.k[s] - omega * omega * self.m[s], omega * self.c[s]);
-            let (i, j) = (order[row], order[col]);
+        for (i, j, z) in self.z_entries(omega) {
             r[i] += z * x[j];
             if i != j {
                 r[j] += z * x[i];
@@ -325,11 +332,8 @@ impl Solver {
     fn sparse_lu(&self, omega: f64) -> Result<SparseLu, SolveError> {
         use faer::sparse::{SparseColMat, Triplet};
         let singular = SolveError::singular_at(omega);
-        let order = &self.plan.order;
         let mut triplets = Vec::with_capacity(2 * self.plan.slots.len());
-        for (s, &(row, col)) in self.plan.slots.iter().enumerate() {
-            let z = Complex64::new(self.k[s] - omega * omega * self.m[s], omega * self.c[s]);
-            let (i, j) = (order[row], order[col]);
+        for (i, j, z) in self.z_entries(omega) {
             triplets.push(Triplet::new(i, j, z));
             if i != j {
                 triplets.push(Triplet::new(j, i, z));
