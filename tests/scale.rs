@@ -217,6 +217,11 @@ fn large_models_are_checked_for_instability_by_the_stiffness_factor() {
                 "{}",
                 run.stderr
             );
+            // The lowest modes are nearest ω = 0 and do not reach the buckling mode
+            // (ω² ≈ −4900 against the chain's ≈ 1.5): `modes` warns instead.
+            let modes = havoc(&["modes", path.to_str().unwrap(), "--count", "3"]);
+            assert_eq!(modes.code, 0, "{}", modes.stderr);
+            assert!(modes.stderr.contains("warning[W0201]"), "{}", modes.stderr);
         }
     }
     // The factor's count against the eigenvalues of K, on the small model.

@@ -85,6 +85,11 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         damped,
         arnoldi,
     } = listed(&l, &num, args.count)?;
+    if arnoldi.is_some() {
+        // The lowest modes are those nearest ω = 0: a mode a preload makes unstable can lie
+        // beyond them (ω² far below 0), where the dense list would show it first. Say so.
+        crate::common::warn_if_unstable(&l, err);
+    }
     let names = &l.eqs.dofs;
     if args.format == TextOrJson::Json {
         let undamped_json: Vec<_> = (0..undamped.freqs_hz.len())
