@@ -36,7 +36,7 @@ impl Shape {
         }
     }
 
-    /// The model text of `n` masses: mass i > 0 linked to its parent (i − 1 in a chain,
+    /// The model text of `n` (at least 1) masses: mass i > 0 linked to its parent (i − 1 in a chain,
     /// (i − 1)/2 in a tree), mass 0 to the input, the output at the last mass.
     pub fn text(self, n: usize) -> String {
         let name = self.name();
@@ -62,6 +62,9 @@ impl Shape {
 /// One size's row: setup seconds, ns per point of a 1,000-point batched sweep, the factor's
 /// slots, peak RSS.
 pub fn row(shape: Shape, n: usize) -> Result<Value, String> {
+    if n == 0 {
+        return Err("a generated model needs at least 1 mass".into());
+    }
     let text = shape.text(n);
     let start = Instant::now();
     let mut loader = havoc_model::Loader::new();
