@@ -14,6 +14,7 @@ use havoc_model::tape::EquationsTape;
 use havoc_model::Equations;
 use num_complex::Complex64;
 
+mod order;
 mod windows;
 
 pub use windows::kept_values;
@@ -130,65 +131,33 @@ pub fn percentile(sorted: &[f64], p: f64) -> f64 {
     }
 }
 
-/// The 5th, 50th and 95th percentiles of `values` (reordered), as
-/// [`percentile`] gives them on the sorted values: by selection, O(n).
+/// Where percentile `p` of `n` values lies among their order statistics: its rank and, if
+/// it is interpolated towards the next one, the weight of that one (as [`percentile`]).
+fn rank_of(p: f64, n: usize) -> (usize, Option<f64>) {
+    let pos = p / 100.0 * (n - 1) as f64;
+    let (i, frac) = (pos.floor() as usize, pos - pos.floor());
+    (i, (frac != 0.0 && i + 1 < n).then_some(frac))
+}
+
+/// The 5th, 50th and 95th percentiles of `values` (overwritten: a scratch copy), as
+/// [`percentile`] gives them on the sorted values: by selection, O(n), of the order
+/// statistics the interpolation reads.
 fn percentiles(values: &mut [f64]) -> [f64; 3] {
     // No value to rank (every sample left out): no percentile either.
     if values.is_empty() {
         return [f64::NAN; 3];
     }
-    if values.len() >= 3 && values.iter().all(|v| v.is_sign_positive() && !v.is_nan()) {
-        // Magnitudes: the bits of non-negative floats order as the floats do, so selection
-        // runs on integers, and the median's selection splits the work of the other two.
-        let keys = havoc_core::lanes::pulp::bytemuck::cast_slice_mut::<f64, u64>(values);
-        return nonnegative_percentiles(keys);
-    }
-    PERCENTILES.map(|p| {
-        let pos = p / 100.0 * (values.len() - 1) as f64;
-        let (i, frac) = (pos.floor() as usize, pos - pos.floor());
-        let (_, &mut at, above) = values.select_nth_unstable_by(i, f64::total_cmp);
-        match above.iter().copied().min_by(f64::total_cmp) {
-            Some(next) if frac != 0.0 => at + frac * (next - at),
-            _ => at,
-        }
+    let positions = PERCENTILES.map(|p| rank_of(p, values.len()));
+    let ranks: Vec<usize> = positions
+        .iter()
+        .flat_map(|&(i, frac)| [Some(i), frac.map(|_| i + 1)])
+        .flatten()
+        .collect();
+    let value = order::order_statistics(values, &ranks);
+    positions.map(|(i, frac)| match frac {
+        Some(frac) => value(i) + frac * (value(i + 1) - value(i)),
+        None => value(i),
     })
-}
-
-/// [`percentiles`] of non-negative values given by their bits (at least 3).
-fn nonnegative_percentiles(keys: &mut [u64]) -> [f64; 3] {
-    let last = (keys.len() - 1) as f64;
-    let [(i1, f1), (i2, f2), (i3, f3)] = PERCENTILES.map(|p| {
-        let pos = p / 100.0 * last;
-        (pos.floor() as usize, pos - pos.floor())
-    });
-    let value = f64::from_bits;
-    let interpolate = |at: u64, next: Option<u64>, frac: f64| match next {
-        Some(next) if frac != 0.0 => value(at) + frac * (value(next) - value(at)),
-        _ => value(at),
-    };
-    let (lower, &mut median, upper) = keys.select_nth_unstable(i2);
-    let above_median = upper.iter().copied().min();
-    let p50 = interpolate(median, above_median, f2);
-    // The 5th percentile's order statistics are in the lower part (or are the median).
-    let p5 = if i1 < i2 {
-        let (_, &mut at, rest) = lower.select_nth_unstable(i1);
-        let next = rest
-            .iter()
-            .copied()
-            .min()
-            .or(Some(median))
-            .map(|m| m.min(median));
-        interpolate(at, next, f1)
-    } else {
-        interpolate(median, above_median, f1)
-    };
-    let p95 = if i3 > i2 {
-        let (_, &mut at, rest) = upper.select_nth_unstable(i3 - i2 - 1);
-        interpolate(at, rest.iter().copied().min(), f3)
-    } else {
-        interpolate(median, above_median, f3)
-    };
-    [p5, p50, p95]
 }
 
 /// Sample `i`'s outputs at `omegas`, output-minor, in the front of `buffer`.
@@ -460,9 +429,18 @@ fn run_with_pilot<F: Family>(
                     || (windows::Tally::new(row), 0, 0),
                     |a, b| Ok((a.0.merge(b.0), a.1 + b.1, a.2 + b.2)),
                 )?;
-            for values in table.chunks_exact(row) {
-                tally.add(&windows, values);
-            }
+            // The pilot's rows too, in parallel blocks of rows.
+            let pilot_tally = table
+                .par_chunks(row * windows::STREAM_CHUNK)
+                .map(|rows| {
+                    let mut tally = windows::Tally::new(row);
+                    for values in rows.chunks_exact(row) {
+                        tally.add(&windows, values);
+                    }
+                    tally
+                })
+                .reduce(|| windows::Tally::new(row), windows::Tally::merge);
+            tally = tally.merge(pilot_tally);
             tally
                 .percentiles()
                 .map(|columns| (columns, pilot_redrawn + redrawn, pilot_unstable + unstable))
@@ -639,7 +617,7 @@ mod tests {
                 let expected = PERCENTILES.map(|p| percentile(&sorted, p));
                 let mut scratch = values.clone();
                 assert_eq!(percentiles(&mut scratch), expected, "n = {n}");
-                // Non-negative values take the integer selection.
+                // Magnitudes too.
                 let magnitudes: Vec<f64> = values.iter().map(|v| v.abs()).collect();
                 let mut sorted = magnitudes.clone();
                 sorted.sort_by(f64::total_cmp);

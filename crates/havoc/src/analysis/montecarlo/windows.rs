@@ -9,7 +9,7 @@
 
 use std::cmp::Ordering;
 
-use super::PERCENTILES;
+use super::{order, PERCENTILES};
 
 /// The pilot's size: the first samples, kept whole, that place the windows.
 pub(super) const PILOT: usize = 50_000;
@@ -50,9 +50,13 @@ pub fn kept_values(samples: usize, row: usize) -> f64 {
 /// the values kept.
 pub(super) struct Windows {
     bounds: Vec<[(f64, f64); 3]>,
-    /// The bounds squared, widened by [`SQUARE_SLACK`]: |z|² below the first (above the
-    /// second) puts |z| below (above) the window for certain, without computing |z|.
-    squared: Vec<[(f64, f64); 3]>,
+    /// The bounds squared, widened by [`SQUARE_SLACK`], percentile-major (`[k * row + c]`, so
+    /// that one sample's row is compared column after column in SIMD registers): |z|² below
+    /// `squared_lo` (above `squared_hi`) puts |z| below (above) the window for certain,
+    /// without computing |z|.
+    squared_lo: Vec<f64>,
+    /// See `squared_lo`.
+    squared_hi: Vec<f64>,
 }
 
 /// The relative error |z|² = re² + im² may have against the square of |z| as `hypot` rounds
@@ -67,25 +71,29 @@ impl Windows {
     /// samples, left out).
     pub(super) fn from_pilot(table: &[f64], row: usize) -> Windows {
         let bounds: Vec<[(f64, f64); 3]> = super::per_column(table, row, bounds_of);
-        let squared = bounds
-            .iter()
-            .map(|b| {
-                b.map(|(lo, hi)| {
-                    let lo = if lo > 0.0 {
-                        lo * lo * (1.0 - SQUARE_SLACK)
-                    } else {
-                        f64::NEG_INFINITY
-                    };
-                    (lo, hi * hi * (1.0 + SQUARE_SLACK))
-                })
-            })
-            .collect();
-        Windows { bounds, squared }
+        let mut squared_lo = vec![0.0; 3 * row];
+        let mut squared_hi = vec![0.0; 3 * row];
+        for (c, b) in bounds.iter().enumerate() {
+            for (k, &(lo, hi)) in b.iter().enumerate() {
+                squared_lo[k * row + c] = if lo > 0.0 {
+                    lo * lo * (1.0 - SQUARE_SLACK)
+                } else {
+                    f64::NEG_INFINITY
+                };
+                squared_hi[k * row + c] = hi * hi * (1.0 + SQUARE_SLACK);
+            }
+        }
+        Windows {
+            bounds,
+            squared_lo,
+            squared_hi,
+        }
     }
 }
 
 /// The windows of one pilot column: around each percentile's rank, `margin` order statistics
-/// either side and one more above (the next statistic that interpolation reads).
+/// either side and one more above (the next statistic that interpolation reads); `column`, a
+/// scratch copy, is overwritten.
 fn bounds_of(column: &mut [f64]) -> [(f64, f64); 3] {
     let n = column.len();
     if n == 0 {
@@ -93,26 +101,31 @@ fn bounds_of(column: &mut [f64]) -> [(f64, f64); 3] {
         // and the campaign keeps everything.
         return [(f64::INFINITY, f64::NEG_INFINITY); 3];
     }
-    PERCENTILES.map(|p| {
+    let ranks = PERCENTILES.map(|p| {
         let q = p / 100.0;
         let rank = q * (n - 1) as f64;
         let margin = (6.0 * (n as f64 * q * (1.0 - q)).sqrt()).ceil() as usize + 2;
         let lo_rank = (rank.floor() as usize).saturating_sub(margin);
         let hi_rank = (rank.ceil() as usize + 1 + margin).min(n - 1);
-        let lo = *column.select_nth_unstable_by(lo_rank, f64::total_cmp).1;
-        let hi = *column.select_nth_unstable_by(hi_rank, f64::total_cmp).1;
-        (lo, hi)
-    })
+        [lo_rank, hi_rank]
+    });
+    let wanted: Vec<usize> = ranks.iter().flatten().copied().collect();
+    let value = order::order_statistics(column, &wanted);
+    ranks.map(|[lo, hi]| (value(lo), value(hi)))
 }
 
 /// Counts below and values inside the windows, per column and percentile.
 pub(super) struct Tally {
     /// Values that are not NaN, per column.
     valid: Vec<u64>,
-    /// Values below each window, `[column * 3 + percentile]`.
+    /// Values below each window, percentile-major (`[k * row + c]`, as [`Windows`]).
     below: Vec<u64>,
-    /// The values inside each window.
+    /// The values inside each window, `[c * 3 + k]`.
     kept: Vec<Vec<f64>>,
+    /// One sample's |z|², a scratch row.
+    squares: Vec<f64>,
+    /// Which of one sample's values need a closer look, a scratch row.
+    near: Vec<bool>,
 }
 
 impl Tally {
@@ -122,6 +135,8 @@ impl Tally {
             valid: vec![0; row],
             below: vec![0; row * 3],
             kept: (0..row * 3).map(|_| Vec::new()).collect(),
+            squares: Vec::new(),
+            near: Vec::new(),
         }
     }
 
@@ -139,29 +154,80 @@ impl Tally {
 
     /// Adds one sample's magnitudes |z| of the columns from 0: |z| is formed (as `hypot`,
     /// the value a kept row holds) only where |z|² may be near a window.
+    ///
+    /// Column after column without a branch (so the compiler keeps several columns in one
+    /// SIMD register, and whether a value is below the median's window — a coin toss — is
+    /// not a branch mispredicted half the time): |z|², each column counted valid and below
+    /// each window where |z|² is surely below it, and marked where it needs a closer look
+    /// (|z|² near a window, not finite, or so small it may have underflowed). The marked
+    /// columns (about one in twenty with a 50,000-sample pilot) are then settled one by one.
     pub(super) fn add_magnitudes(&mut self, windows: &Windows, values: &[num_complex::Complex64]) {
+        // Compiled for the widest SIMD unit the CPU has, as the batched solvers.
+        havoc_core::lanes::dispatch(
+            #[inline(always)]
+            || self.add_magnitudes_here(windows, values),
+        )
+    }
+
+    /// [`Tally::add_magnitudes`] on the instruction set it is inlined into.
+    #[inline(always)]
+    fn add_magnitudes_here(&mut self, windows: &Windows, values: &[num_complex::Complex64]) {
+        let row = self.valid.len();
+        let count = values.len();
+        self.squares.resize(count, 0.0);
+        self.near.resize(count, false);
+        // Not finite, or small enough to have underflowed: NaN, which no compare below
+        // counts, and left to the closer look whole.
+        let squares = &mut self.squares[..count];
+        for (square, z) in squares.iter_mut().zip(values) {
+            let s = z.re * z.re + z.im * z.im;
+            *square = if s < f64::INFINITY && s > SQUARE_FLOOR {
+                s
+            } else {
+                f64::NAN
+            };
+        }
+        let near = &mut self.near[..count];
+        let valid = &mut self.valid[..count];
+        for c in 0..count {
+            let plain = !squares[c].is_nan();
+            near[c] = !plain;
+            valid[c] += u64::from(plain);
+        }
+        for k in 0..3 {
+            let lo = &windows.squared_lo[k * row..k * row + count];
+            let hi = &windows.squared_hi[k * row..k * row + count];
+            let below = &mut self.below[k * row..k * row + count];
+            for c in 0..count {
+                let square = squares[c];
+                below[c] += u64::from(square < lo[c]);
+                near[c] |= (square >= lo[c]) & (square <= hi[c]);
+            }
+        }
         for (c, z) in values.iter().enumerate() {
-            let square = z.re * z.re + z.im * z.im;
-            if !(square.is_finite() && square > SQUARE_FLOOR) {
+            if !self.near[c] {
+                continue;
+            }
+            let square = self.squares[c];
+            if square.is_nan() {
+                // Neither counted valid nor below: the value as `hypot` gives it decides.
                 self.add_one(windows, c, z.norm());
                 continue;
             }
-            self.valid[c] += 1;
-            let mut magnitude = None;
-            for (k, (&(lo, hi), &(lo2, hi2))) in windows.bounds[c]
-                .iter()
-                .zip(&windows.squared[c])
-                .enumerate()
-            {
-                if square < lo2 {
-                    self.below[c * 3 + k] += 1;
-                } else if square <= hi2 {
-                    let v = *magnitude.get_or_insert_with(|| z.norm());
-                    if v.total_cmp(&lo) == Ordering::Less {
-                        self.below[c * 3 + k] += 1;
-                    } else if v.total_cmp(&hi) != Ordering::Greater {
-                        self.kept[c * 3 + k].push(v);
-                    }
+            let v = z.norm();
+            for (k, &(lo, hi)) in windows.bounds[c].iter().enumerate() {
+                let (lo2, hi2) = (
+                    windows.squared_lo[k * row + c],
+                    windows.squared_hi[k * row + c],
+                );
+                // Counted already if surely below; otherwise decided by |z| itself.
+                if square < lo2 || square > hi2 {
+                    continue;
+                }
+                if v.total_cmp(&lo) == Ordering::Less {
+                    self.below[k * row + c] += 1;
+                } else if v.total_cmp(&hi) != Ordering::Greater {
+                    self.kept[c * 3 + k].push(v);
                 }
             }
         }
@@ -172,9 +238,10 @@ impl Tally {
             return;
         }
         self.valid[c] += 1;
+        let row = self.valid.len();
         for (k, &(lo, hi)) in windows.bounds[c].iter().enumerate() {
             if v.total_cmp(&lo) == Ordering::Less {
-                self.below[c * 3 + k] += 1;
+                self.below[k * row + c] += 1;
             } else if v.total_cmp(&hi) != Ordering::Greater {
                 self.kept[c * 3 + k].push(v);
             }
@@ -209,20 +276,20 @@ impl Tally {
                     return Some([f64::NAN; 3]);
                 }
                 let mut out = [0.0; 3];
-                for (k, p) in PERCENTILES.iter().enumerate() {
-                    let pos = p / 100.0 * (n - 1) as f64;
-                    let (i, frac) = (pos.floor() as usize, pos - pos.floor());
-                    let needs_next = frac != 0.0 && i + 1 < n;
-                    let below = self.below[c * 3 + k] as usize;
+                for (k, &p) in PERCENTILES.iter().enumerate() {
+                    let (i, frac) = super::rank_of(p, n);
+                    let below = self.below[k * row + c] as usize;
                     let kept = &mut self.kept[c * 3 + k];
+                    // The rank among the kept values, and the next one if it is read too.
                     let j = i.checked_sub(below)?;
-                    if j + usize::from(needs_next) >= kept.len() {
+                    let last = j + usize::from(frac.is_some());
+                    if last >= kept.len() {
                         return None;
                     }
-                    let (_, &mut at, above) = kept.select_nth_unstable_by(j, f64::total_cmp);
-                    out[k] = match above.iter().copied().min_by(f64::total_cmp) {
-                        Some(next) if needs_next => at + frac * (next - at),
-                        _ => at,
+                    let value = order::order_statistics(kept, &[j, last]);
+                    out[k] = match frac {
+                        Some(frac) => value(j) + frac * (value(last) - value(j)),
+                        None => value(j),
                     };
                 }
                 Some(out)
@@ -282,5 +349,61 @@ mod tests {
             tally.add(&windows, &[v]);
         }
         assert!(tally.percentiles().is_none());
+    }
+
+    /// The tally of complex values by |z|² (columns compared side by side, a closer look only
+    /// near a window) equals the tally of their magnitudes one by one: continuous values,
+    /// ties, a constant column, values exactly on the windows' bounds, zeros, subnormal and
+    /// huge parts whose square under- or overflows, infinities and NaN.
+    #[test]
+    fn complex_tallies_equal_the_magnitudes_tallies() {
+        use num_complex::Complex64;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        let (samples, row) = (20_000, 7);
+        let table: Vec<Complex64> = (0..samples)
+            .flat_map(|i| {
+                let x: f64 = rng.gen_range(0.0..1.0);
+                let angle: f64 = rng.gen_range(0.0..std::f64::consts::TAU);
+                let polar = |r: f64| Complex64::from_polar(r, angle);
+                let odd = match i % 50 {
+                    0 => Complex64::new(f64::NAN, 0.0),
+                    1 => Complex64::new(f64::INFINITY, 1.0),
+                    2 => Complex64::new(1e-300, 1e-310),
+                    3 => Complex64::new(1e200, -1e200),
+                    4 => Complex64::new(0.0, 0.0),
+                    _ => polar(x),
+                };
+                [
+                    polar(x * x),
+                    polar((x * 20.0).round()),
+                    Complex64::new(2.5, 0.0),
+                    polar(x.exp()),
+                    odd,
+                    Complex64::new(0.0, x * 1e-150),
+                    Complex64::new(x * 1e160, 1e160),
+                ]
+            })
+            .collect();
+        let magnitudes: Vec<f64> = table.iter().map(|z| z.norm()).collect();
+        let windows = Windows::from_pilot(&magnitudes[..400 * row], row);
+        let mut by_square = Tally::new(row);
+        let mut by_magnitude = Tally::new(row);
+        for (values, norms) in table.chunks_exact(row).zip(magnitudes.chunks_exact(row)) {
+            by_square.add_magnitudes(&windows, values);
+            by_magnitude.add(&windows, norms);
+        }
+        // Values exactly on every bound, too.
+        for b in &windows.bounds {
+            for &(lo, hi) in b {
+                for v in [lo, hi] {
+                    let values = vec![Complex64::new(v, 0.0); row];
+                    by_square.add_magnitudes(&windows, &values);
+                    by_magnitude.add(&windows, &vec![v; row]);
+                }
+            }
+        }
+        assert_eq!(by_square.valid, by_magnitude.valid);
+        assert_eq!(by_square.below, by_magnitude.below);
+        assert_eq!(by_square.kept, by_magnitude.kept);
     }
 }
