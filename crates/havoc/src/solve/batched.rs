@@ -170,7 +170,6 @@ fn solve_block<S: Simd, const W: usize>(
         let reach = program.ready_before[k] as usize;
         while ready < reach {
             let slots = starts[ready] as usize..starts[ready + 1] as usize;
-            let mut scale = [ln::splat(simd, 0.0); W];
             for ((entry, (&k_s, &m_s)), &c_s) in a[slots.clone()]
                 .iter_mut()
                 .zip(zk[slots.clone()].iter().zip(&zm[slots.clone()]))
@@ -181,12 +180,12 @@ fn solve_block<S: Simd, const W: usize>(
                         ln::k_minus_xm(simd, k_s, m_s, w2[r]),
                         ln::scale(simd, w[r], c_s),
                     );
-                    scale[r] = simd.add_f64s(scale[r], entry[r].norm_sqr(simd));
                 }
             }
             let (kb, cb) = terms.rhs[ready];
+            let [fa, fb, fc] = terms.floors[ready];
             for r in 0..W {
-                floors[ready][r] = ln::scale(simd, scale[r], havoc_core::PIVOT_TOLERANCE_SQ);
+                floors[ready][r] = ln::quadratic(simd, fa, fb, fc, w2[r]);
                 y[ready][r] = CLanes::new(ln::splat(simd, kb), ln::scale(simd, w[r], cb));
             }
             ready += 1;
@@ -259,8 +258,22 @@ fn solve_block<S: Simd, const W: usize>(
     }
     // Each output term's row·x + offset, added to its output times (iω)^power.
     for (t, &o) in sys.term_output.iter().enumerate() {
-        let mut value = [CLanes::zero(simd); W];
-        for &(k, coefficient) in terms.term(t) {
+        // The first coefficient's product (a unit one copies), then the rest added: the values
+        // of adding them all to zero, up to the sign of a zero.
+        let (mut value, rest) = match terms.term(t) {
+            [] => ([CLanes::zero(simd); W], &[][..]),
+            [(k, coefficient), rest @ ..] => {
+                let yk = y[*k as usize];
+                let mut value = yk;
+                if *coefficient != 1.0 {
+                    for r in 0..W {
+                        value[r] = CLanes::scaled(simd, &yk[r], *coefficient);
+                    }
+                }
+                (value, rest)
+            }
+        };
+        for &(k, coefficient) in rest {
             let yk = y[k as usize];
             for r in 0..W {
                 value[r].add_scaled(simd, &yk[r], coefficient);

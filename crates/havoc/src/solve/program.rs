@@ -44,12 +44,34 @@ pub(crate) struct SystemTerms {
     pub output_start: Vec<u32>,
     /// See `output_start`.
     pub outputs: Vec<(u32, f64)>,
+    /// Column k's pivot floor at x = ω² is `a + x (b + x c)` of `floors[k] = [a, b, c]`:
+    /// [`PIVOT_TOLERANCE_SQ`](havoc_core::PIVOT_TOLERANCE_SQ) times Σ k², 2|k||m| + c², m²
+    /// over the column's entries before elimination, an upper bound of its squared scale
+    /// Σ |k − x m + i√x c|² that is exact unless an entry's stiffness and inertia cancel (as
+    /// the generated kernels' floors). A bound can only make the pivot test stricter, and a
+    /// lane that fails it is solved again by the scalar path, which tests the exact scale.
+    pub floors: Vec<[f64; 3]>,
 }
 
 impl SystemTerms {
-    /// The terms of `sys` in `plan`'s order.
-    pub fn new(plan: &Plan, sys: &Evaluated) -> SystemTerms {
+    /// The terms of `sys` in `plan`'s order; `slot_kmc` is K, M and C on the plan's slots.
+    pub fn new(plan: &Plan, sys: &Evaluated, slot_kmc: (&[f64], &[f64], &[f64])) -> SystemTerms {
         let n = plan.n;
+        let (zk, zm, zc) = slot_kmc;
+        let tolerance = havoc_core::PIVOT_TOLERANCE_SQ;
+        let floors = (0..n)
+            .map(|k| {
+                let slots =
+                    std::iter::once(plan.diag[k]).chain(plan.columns[k].iter().map(|&(_, s)| s));
+                let mut floor = [0.0; 3];
+                for s in slots {
+                    floor[0] += zk[s] * zk[s];
+                    floor[1] += 2.0 * zk[s].abs() * zm[s].abs() + zc[s] * zc[s];
+                    floor[2] += zm[s] * zm[s];
+                }
+                floor.map(|f| f * tolerance)
+            })
+            .collect();
         let rhs = plan.order.iter().map(|&i| (sys.kb[i], sys.cb[i])).collect();
         let mut output_start = vec![0];
         let mut outputs = Vec::new();
@@ -66,6 +88,7 @@ impl SystemTerms {
             rhs,
             output_start,
             outputs,
+            floors,
         }
     }
 

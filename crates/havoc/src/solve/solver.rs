@@ -89,7 +89,7 @@ impl Solver {
         let (m, c, k) = (gather(&system.m), gather(&system.c), gather(&system.k));
         let slots = plan.slots.len();
         Solver {
-            terms: SystemTerms::new(&plan, &system),
+            terms: SystemTerms::new(&plan, &system, (&k, &m, &c)),
             program,
             system,
             m,
