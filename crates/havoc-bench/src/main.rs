@@ -11,6 +11,8 @@
 //! `havoc-bench study [--parallel] [--quick] [--output FILE]` runs one study
 //! sweep and prints its JSON row (the binary stream goes to FILE, or is
 //! discarded).
+//!
+//! `havoc-bench solvers [--quick] [METHOD...]` prints the solver rows alone (those named).
 
 use std::hint::black_box;
 use std::io::Write;
@@ -43,7 +45,8 @@ fn time_round_robin(methods: &mut [Method], reps: usize) -> Vec<f64> {
     best
 }
 
-fn solvers(quick: bool) -> Vec<(&'static str, f64)> {
+/// The solver rows, timed round-robin; `only` (when not empty) keeps the methods it names.
+fn solvers(quick: bool, only: &[String]) -> Vec<(&'static str, f64)> {
     let points = if quick { 10_000 } else { 100_000 };
     let reps = if quick { 3 } else { 7 };
     let omegas = grid(points);
@@ -59,7 +62,7 @@ fn solvers(quick: bool) -> Vec<(&'static str, f64)> {
     let dense = DenseLu::new(&p);
     // The dense LU is slow; a tenth of the grid measures it as well.
     let dense_points = points / 10;
-    let mut methods = [
+    let methods = [
         Method {
             name: "compiled",
             points,
@@ -110,6 +113,10 @@ fn solvers(quick: bool) -> Vec<(&'static str, f64)> {
             }),
         },
     ];
+    let mut methods: Vec<Method> = methods
+        .into_iter()
+        .filter(|m| only.is_empty() || only.iter().any(|o| o == m.name))
+        .collect();
     let best = time_round_robin(&mut methods, reps);
     methods.iter().map(|m| m.name).zip(best).collect()
 }
@@ -267,7 +274,19 @@ fn main() -> ExitCode {
         };
     }
 
-    let rows = solvers(quick);
+    // The solver rows alone (what the full run times first), for quick comparisons.
+    if args.first().map(String::as_str) == Some("solvers") {
+        let only: Vec<String> = args[1..]
+            .iter()
+            .filter(|a| !a.starts_with("--"))
+            .cloned()
+            .collect();
+        for (name, ns) in solvers(quick, &only) {
+            println!("{}", json!({"method": name, "ns_per_point": ns}));
+        }
+        return ExitCode::SUCCESS;
+    }
+    let rows = solvers(quick, &[]);
     let mut studies = Vec::new();
     for parallel in [false, true] {
         match study_in_child(parallel, quick) {
