@@ -215,7 +215,7 @@ impl Tally {
                 continue;
             }
             let v = z.norm();
-            for (k, &(lo, hi)) in windows.bounds[c].iter().enumerate() {
+            for (k, &window) in windows.bounds[c].iter().enumerate() {
                 let (lo2, hi2) = (
                     windows.squared_lo[k * row + c],
                     windows.squared_hi[k * row + c],
@@ -224,12 +224,17 @@ impl Tally {
                 if square < lo2 || square > hi2 {
                     continue;
                 }
-                if v.total_cmp(&lo) == Ordering::Less {
-                    self.below[k * row + c] += 1;
-                } else if v.total_cmp(&hi) != Ordering::Greater {
-                    self.kept[c * 3 + k].push(v);
-                }
+                self.place(c, k, window, v);
             }
+        }
+    }
+
+    /// Counts `v` below window k of column c, or keeps it if inside the window (its bounds).
+    fn place(&mut self, c: usize, k: usize, (lo, hi): (f64, f64), v: f64) {
+        if v.total_cmp(&lo) == Ordering::Less {
+            self.below[k * self.valid.len() + c] += 1;
+        } else if v.total_cmp(&hi) != Ordering::Greater {
+            self.kept[c * 3 + k].push(v);
         }
     }
 
@@ -238,13 +243,8 @@ impl Tally {
             return;
         }
         self.valid[c] += 1;
-        let row = self.valid.len();
-        for (k, &(lo, hi)) in windows.bounds[c].iter().enumerate() {
-            if v.total_cmp(&lo) == Ordering::Less {
-                self.below[k * row + c] += 1;
-            } else if v.total_cmp(&hi) != Ordering::Greater {
-                self.kept[c * 3 + k].push(v);
-            }
+        for (k, &window) in windows.bounds[c].iter().enumerate() {
+            self.place(c, k, window, v);
         }
     }
 
