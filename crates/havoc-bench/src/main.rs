@@ -45,8 +45,9 @@ fn time_round_robin(methods: &mut [Method], reps: usize) -> Vec<f64> {
     best
 }
 
-/// The solver rows, timed round-robin; `only` (when not empty) keeps the methods it names.
-fn solvers(quick: bool, only: &[String]) -> Vec<(&'static str, f64)> {
+/// The solver rows, timed round-robin; `only` (when not empty) keeps the methods it names,
+/// and a name that is not a method is the error.
+fn solvers(quick: bool, only: &[String]) -> Result<Vec<(&'static str, f64)>, String> {
     let points = if quick { 10_000 } else { 100_000 };
     let reps = if quick { 3 } else { 7 };
     let omegas = grid(points);
@@ -113,12 +114,22 @@ fn solvers(quick: bool, only: &[String]) -> Vec<(&'static str, f64)> {
             }),
         },
     ];
+    if let Some(unknown) = only
+        .iter()
+        .find(|o| !methods.iter().any(|m| m.name == o.as_str()))
+    {
+        let names: Vec<&str> = methods.iter().map(|m| m.name).collect();
+        return Err(format!(
+            "no solver method `{unknown}` (the methods: {})",
+            names.join(", ")
+        ));
+    }
     let mut methods: Vec<Method> = methods
         .into_iter()
         .filter(|m| only.is_empty() || only.iter().any(|o| o == m.name))
         .collect();
     let best = time_round_robin(&mut methods, reps);
-    methods.iter().map(|m| m.name).zip(best).collect()
+    Ok(methods.iter().map(|m| m.name).zip(best).collect())
 }
 
 /// One study sweep in this process: its JSON row.
@@ -276,17 +287,38 @@ fn main() -> ExitCode {
 
     // The solver rows alone (what the full run times first), for quick comparisons.
     if args.first().map(String::as_str) == Some("solvers") {
+        if let Some(flag) = args[1..]
+            .iter()
+            .find(|a| a.starts_with("--") && *a != "--quick")
+        {
+            eprintln!("havoc-bench solvers: unknown option `{flag}` (only --quick)");
+            return ExitCode::FAILURE;
+        }
         let only: Vec<String> = args[1..]
             .iter()
             .filter(|a| !a.starts_with("--"))
             .cloned()
             .collect();
-        for (name, ns) in solvers(quick, &only) {
-            println!("{}", json!({"method": name, "ns_per_point": ns}));
-        }
-        return ExitCode::SUCCESS;
+        return match solvers(quick, &only) {
+            Ok(rows) => {
+                for (name, ns) in rows {
+                    println!("{}", json!({"method": name, "ns_per_point": ns}));
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("havoc-bench solvers: {e}");
+                ExitCode::FAILURE
+            }
+        };
     }
-    let rows = solvers(quick, &[]);
+    let rows = match solvers(quick, &[]) {
+        Ok(rows) => rows,
+        Err(e) => {
+            eprintln!("havoc-bench: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
     let mut studies = Vec::new();
     for parallel in [false, true] {
         match study_in_child(parallel, quick) {
