@@ -13,6 +13,9 @@
 //! discarded).
 //!
 //! `havoc-bench solvers [--quick] [METHOD...]` prints the solver rows alone (those named).
+//!
+//! `havoc-bench montecarlo [SAMPLES] [interpreted|compiled]` times the Monte Carlo campaign
+//! (100,000 samples unless told) on both back ends, or on the one named.
 
 use std::hint::black_box;
 use std::io::Write;
@@ -212,19 +215,39 @@ fn scaling_in_child(shape: havoc_bench::scaling::Shape, n: usize) -> Result<Valu
     serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())
 }
 
+/// A positive count given on the command line, or `default` when it is absent.
+fn count_argument(arg: Option<&String>, default: usize) -> Result<usize, String> {
+    match arg {
+        None => Ok(default),
+        Some(a) => match a.parse::<usize>() {
+            Ok(n) if n > 0 => Ok(n),
+            _ => Err(format!("`{a}` is not a positive whole number")),
+        },
+    }
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let has = |flag: &str| args.iter().any(|a| a == flag);
     let quick = has("--quick");
     if args.first().map(String::as_str) == Some("scaling") {
-        let shape = args
-            .get(1)
-            .and_then(|a| havoc_bench::scaling::Shape::parse(a))
-            .unwrap_or(havoc_bench::scaling::Shape::Chain);
-        let n = args
-            .get(2)
-            .and_then(|a| a.parse::<usize>().ok())
-            .unwrap_or(100);
+        let shape = match args.get(1) {
+            None => havoc_bench::scaling::Shape::Chain,
+            Some(a) => match havoc_bench::scaling::Shape::parse(a) {
+                Some(shape) => shape,
+                None => {
+                    eprintln!("havoc-bench scaling: `{a}` is not a shape (chain or tree)");
+                    return ExitCode::FAILURE;
+                }
+            },
+        };
+        let n = match count_argument(args.get(2), 100) {
+            Ok(n) => n,
+            Err(e) => {
+                eprintln!("havoc-bench scaling: {e}");
+                return ExitCode::FAILURE;
+            }
+        };
         return match havoc_bench::scaling::row(shape, n) {
             Ok(row) => {
                 println!("{row}");
@@ -237,11 +260,9 @@ fn main() -> ExitCode {
         };
     }
     if args.first().map(String::as_str) == Some("montecarlo") {
-        let samples = args
-            .get(1)
-            .and_then(|a| a.parse::<usize>().ok())
-            .unwrap_or(100_000);
-        return match havoc_bench::montecarlo::rows(samples) {
+        let run = count_argument(args.get(1), 100_000)
+            .and_then(|samples| havoc_bench::montecarlo::rows(samples, &args[2.min(args.len())..]));
+        return match run {
             Ok(rows) => {
                 for row in rows {
                     println!("{row}");

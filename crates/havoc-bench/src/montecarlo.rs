@@ -35,8 +35,20 @@ fn campaign(model: &havoc_model::Model, base: &[f64], samples: usize) -> Campaig
     }
 }
 
-/// The rows of `samples` samples: seconds on each back end, per sample and per point.
-pub fn rows(samples: usize) -> Result<Vec<Value>, String> {
+/// The back ends a campaign is timed on.
+pub const BACK_ENDS: [&str; 2] = ["interpreted", "compiled"];
+
+/// The rows of `samples` samples on the back ends named in `only` (every one of
+/// [`BACK_ENDS`] when empty): seconds on each, per sample and per point. With both, their
+/// medians are checked to agree.
+pub fn rows(samples: usize, only: &[String]) -> Result<Vec<Value>, String> {
+    if let Some(unknown) = only.iter().find(|o| !BACK_ENDS.contains(&o.as_str())) {
+        return Err(format!(
+            "`{unknown}` is not a back end; the back ends are: {}",
+            BACK_ENDS.join(", ")
+        ));
+    }
+    let wanted = |name: &str| only.is_empty() || only.iter().any(|o| o == name);
     let (loader, model) = havoc_model::load_model(std::path::Path::new(crate::MODEL), None);
     let model = model.map_err(|e| loader.sources.render_all(&e))?;
     let eqs = havoc_model::derive(&model);
@@ -49,22 +61,29 @@ pub fn rows(samples: usize) -> Result<Vec<Value>, String> {
     let tick = || {};
     let threads = rayon::current_num_threads();
     let mut rows = Vec::new();
-    let start = Instant::now();
-    let interpreted =
-        havoc::montecarlo::run(&eqs, &base, &c, &valid, &tick).map_err(|e| e.to_string())?;
-    let seconds = start.elapsed().as_secs_f64();
-    rows.push((seconds, "montecarlo_interpreted"));
-    let family =
-        havoc::solve::family::Compiled(|v: &[f64]| crate::compiled::Prepared::from_values(v));
-    let start = Instant::now();
-    let compiled = havoc::montecarlo::run_on(&family, &eqs, &base, &c, &valid, &tick)
-        .map_err(|e| e.to_string())?;
-    let seconds_compiled = start.elapsed().as_secs_f64();
-    rows.push((seconds_compiled, "montecarlo_compiled"));
-    for (a, b) in interpreted.magnitude[1].iter().zip(&compiled.magnitude[1]) {
-        for (&x, &y) in a.iter().zip(b) {
-            if (x - y).abs() > 1e-9 * x.abs().max(1e-12) {
-                return Err(format!("the back ends' medians differ: {x} vs {y}"));
+    let mut medians = Vec::new();
+    if wanted("interpreted") {
+        let start = Instant::now();
+        let bands =
+            havoc::montecarlo::run(&eqs, &base, &c, &valid, &tick).map_err(|e| e.to_string())?;
+        rows.push((start.elapsed().as_secs_f64(), "montecarlo_interpreted"));
+        medians.push(bands.magnitude[1].clone());
+    }
+    if wanted("compiled") {
+        let family =
+            havoc::solve::family::Compiled(|v: &[f64]| crate::compiled::Prepared::from_values(v));
+        let start = Instant::now();
+        let bands = havoc::montecarlo::run_on(&family, &eqs, &base, &c, &valid, &tick)
+            .map_err(|e| e.to_string())?;
+        rows.push((start.elapsed().as_secs_f64(), "montecarlo_compiled"));
+        medians.push(bands.magnitude[1].clone());
+    }
+    if let [interpreted, compiled] = &medians[..] {
+        for (a, b) in interpreted.iter().zip(compiled) {
+            for (&x, &y) in a.iter().zip(b) {
+                if (x - y).abs() > 1e-9 * x.abs().max(1e-12) {
+                    return Err(format!("the back ends' medians differ: {x} vs {y}"));
+                }
             }
         }
     }

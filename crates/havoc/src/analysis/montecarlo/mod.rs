@@ -386,7 +386,7 @@ fn run_with_pilot<F: Family>(
             }
             match sink {
                 Sink::Row(out) => out[grid..].copy_from_slice(&scratch.rms),
-                Sink::Tally(tally, windows) => tally.add_values(windows, grid, &scratch.rms),
+                Sink::Tally(tally, windows) => tally.add_rest(windows, grid, &scratch.rms),
             }
         }
         tick();

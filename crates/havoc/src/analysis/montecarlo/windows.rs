@@ -50,13 +50,15 @@ pub fn kept_values(samples: usize, row: usize) -> f64 {
 /// the values kept.
 pub(super) struct Windows {
     bounds: Vec<[(f64, f64); 3]>,
-    /// The bounds squared, widened by [`SQUARE_SLACK`], percentile-major (`[k * row + c]`, so
-    /// that one sample's row is compared column after column in SIMD registers): |z|² below
-    /// `squared_lo` (above `squared_hi`) puts |z| below (above) the window for certain,
-    /// without computing |z|.
-    squared_lo: Vec<f64>,
+    /// Bounds of |z|² in single precision, rounded outwards from the squared bounds widened by
+    /// [`SQUARE_SLACK`], percentile-major (`[k * row + c]`, so that one sample's row is
+    /// compared column after column in SIMD registers): |z|² below `squared_lo` (above
+    /// `squared_hi`) puts |z| below (above) the window for certain, without computing |z|.
+    /// Single precision halves what a sample's pass reads; rounding outwards only widens the
+    /// band that gets a closer look.
+    squared_lo: Vec<f32>,
     /// See `squared_lo`.
-    squared_hi: Vec<f64>,
+    squared_hi: Vec<f32>,
 }
 
 /// The relative error |z|² = re² + im² may have against the square of |z| as `hypot` rounds
@@ -65,6 +67,26 @@ const SQUARE_SLACK: f64 = 1e-12;
 
 /// |z|² within which the square cannot have underflowed (nor been subnormal).
 const SQUARE_FLOOR: f64 = 1e-280;
+
+/// The largest `f32` at or below `x` (−∞ below the range).
+fn f32_at_or_below(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) > x {
+        f.next_down()
+    } else {
+        f
+    }
+}
+
+/// The smallest `f32` at or above `x` (+∞ above the range).
+fn f32_at_or_above(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x {
+        f.next_up()
+    } else {
+        f
+    }
+}
 
 impl Windows {
     /// The windows from a pilot's rows (`row` values a sample; NaN values, of unstable
@@ -76,11 +98,11 @@ impl Windows {
         for (c, b) in bounds.iter().enumerate() {
             for (k, &(lo, hi)) in b.iter().enumerate() {
                 squared_lo[k * row + c] = if lo > 0.0 {
-                    lo * lo * (1.0 - SQUARE_SLACK)
+                    f32_at_or_below(lo * lo * (1.0 - SQUARE_SLACK))
                 } else {
-                    f64::NEG_INFINITY
+                    f32::NEG_INFINITY
                 };
-                squared_hi[k * row + c] = hi * hi * (1.0 + SQUARE_SLACK);
+                squared_hi[k * row + c] = f32_at_or_above(hi * hi * (1.0 + SQUARE_SLACK));
             }
         }
         Windows {
@@ -115,145 +137,216 @@ fn bounds_of(column: &mut [f64]) -> [(f64, f64); 3] {
 }
 
 /// Counts below and values inside the windows, per column and percentile.
+///
+/// A sample's pass reads its values, the windows' single-precision bounds and the counts
+/// below them once each, and writes the counts: 32-bit counts (folded into 64-bit totals
+/// before they could overflow), and no count of valid values per column — a column's valid
+/// values are the rows added less its NaN values, which are rare and counted apart.
 pub(super) struct Tally {
-    /// Values that are not NaN, per column.
-    valid: Vec<u64>,
-    /// Values below each window, percentile-major (`[k * row + c]`, as [`Windows`]).
-    below: Vec<u64>,
+    /// Rows added.
+    rows: u64,
+    /// NaN values (unstable samples are not added at all), per column.
+    invalid: Vec<u64>,
+    /// Values below each window since the last fold into `below_total`, percentile-major
+    /// (`[k * row + c]`, as [`Windows`]).
+    below: Vec<u32>,
+    /// Rows added since `below` was last folded into `below_total`.
+    pending: u32,
+    /// Values below each window before the last fold.
+    below_total: Vec<u64>,
     /// The values inside each window, `[c * 3 + k]`.
     kept: Vec<Vec<f64>>,
-    /// One sample's |z|², a scratch row.
-    squares: Vec<f64>,
     /// Which of one sample's values need a closer look, a scratch row.
-    near: Vec<bool>,
+    near: Vec<u8>,
 }
 
 impl Tally {
     /// An empty tally of `row` columns.
     pub(super) fn new(row: usize) -> Tally {
         Tally {
-            valid: vec![0; row],
+            rows: 0,
+            invalid: vec![0; row],
             below: vec![0; row * 3],
+            pending: 0,
+            below_total: vec![0; row * 3],
             kept: (0..row * 3).map(|_| Vec::new()).collect(),
-            squares: Vec::new(),
             near: Vec::new(),
         }
     }
 
-    /// Adds one sample's row.
-    pub(super) fn add(&mut self, windows: &Windows, values: &[f64]) {
-        self.add_values(windows, 0, values);
+    /// Starts a row: the counts of the rows before it are folded into the totals if another
+    /// row could overflow them.
+    fn start_row(&mut self) {
+        if self.pending == u32::MAX {
+            self.fold();
+        }
+        self.pending += 1;
+        self.rows += 1;
     }
 
-    /// Adds one sample's values of the columns from `first`.
-    pub(super) fn add_values(&mut self, windows: &Windows, first: usize, values: &[f64]) {
+    /// Folds the 32-bit counts into the totals.
+    fn fold(&mut self) {
+        for (total, count) in self.below_total.iter_mut().zip(self.below.iter_mut()) {
+            *total += u64::from(std::mem::take(count));
+        }
+        self.pending = 0;
+    }
+
+    /// Adds one sample's whole row.
+    pub(super) fn add(&mut self, windows: &Windows, values: &[f64]) {
+        self.start_row();
+        self.add_rest(windows, 0, values);
+    }
+
+    /// Adds the values of the columns from `first` to the row [`Tally::add_magnitudes`]
+    /// started.
+    pub(super) fn add_rest(&mut self, windows: &Windows, first: usize, values: &[f64]) {
         for (c, &v) in (first..).zip(values) {
             self.add_one(windows, c, v);
         }
     }
 
-    /// Adds one sample's magnitudes |z| of the columns from 0: |z| is formed (as `hypot`,
-    /// the value a kept row holds) only where |z|² may be near a window.
+    /// Starts a sample's row with the magnitudes |z| of its columns from 0 (the rest, if
+    /// any, follow by [`Tally::add_rest`]): |z| is formed (as `hypot`, the value a kept row
+    /// holds) only where |z|² may be near a window.
     ///
-    /// Column after column without a branch (so the compiler keeps several columns in one
-    /// SIMD register, and whether a value is below the median's window — a coin toss — is
-    /// not a branch mispredicted half the time): |z|², each column counted valid and below
-    /// each window where |z|² is surely below it, and marked where it needs a closer look
-    /// (|z|² near a window, not finite, or so small it may have underflowed). The marked
-    /// columns (about one in twenty with a 50,000-sample pilot) are then settled one by one.
+    /// One pass column after column without a branch (so the compiler keeps several columns
+    /// in one SIMD register, and whether a value is below the median's window — a coin toss —
+    /// is not a branch mispredicted half the time): |z|², counted below each window where it
+    /// is surely below it, and the column marked where it needs a closer look (|z|² near a
+    /// window, not finite, or so small it may have underflowed). The marked columns (about
+    /// one in twenty with a 50,000-sample pilot) are then settled one by one.
     pub(super) fn add_magnitudes(&mut self, windows: &Windows, values: &[num_complex::Complex64]) {
+        self.start_row();
         // Compiled for the widest SIMD unit the CPU has, as the batched solvers.
         havoc_core::lanes::dispatch(
             #[inline(always)]
-            || self.add_magnitudes_here(windows, values),
-        )
+            || self.mark_and_count(windows, values),
+        );
+        self.look_closer(windows, values);
     }
 
-    /// [`Tally::add_magnitudes`] on the instruction set it is inlined into.
+    /// The branch-free pass of [`Tally::add_magnitudes`], on the instruction set it is
+    /// inlined into.
     #[inline(always)]
-    fn add_magnitudes_here(&mut self, windows: &Windows, values: &[num_complex::Complex64]) {
-        let row = self.valid.len();
+    fn mark_and_count(&mut self, windows: &Windows, values: &[num_complex::Complex64]) {
+        let row = self.invalid.len();
         let count = values.len();
-        self.squares.resize(count, 0.0);
-        self.near.resize(count, false);
-        // Not finite, or small enough to have underflowed: NaN, which no compare below
-        // counts, and left to the closer look whole.
-        let squares = &mut self.squares[..count];
-        for (square, z) in squares.iter_mut().zip(values) {
-            let s = z.re * z.re + z.im * z.im;
-            *square = if s < f64::INFINITY && s > SQUARE_FLOOR {
-                s
-            } else {
-                f64::NAN
-            };
-        }
+        self.near.resize(count, 0);
         let near = &mut self.near[..count];
-        let valid = &mut self.valid[..count];
+        fn part(b: &[f32], k: usize, row: usize, count: usize) -> &[f32] {
+            &b[k * row..k * row + count]
+        }
+        let bound = |b, k| part(b, k, row, count);
+        let (lo0, lo1, lo2) = (
+            bound(&windows.squared_lo, 0),
+            bound(&windows.squared_lo, 1),
+            bound(&windows.squared_lo, 2),
+        );
+        let (hi0, hi1, hi2) = (
+            bound(&windows.squared_hi, 0),
+            bound(&windows.squared_hi, 1),
+            bound(&windows.squared_hi, 2),
+        );
+        let (below0, rest) = self.below.split_at_mut(row);
+        let (below1, below2) = rest.split_at_mut(row);
+        let (below0, below1, below2) = (
+            &mut below0[..count],
+            &mut below1[..count],
+            &mut below2[..count],
+        );
         for c in 0..count {
-            let plain = !squares[c].is_nan();
-            near[c] = !plain;
-            valid[c] += u64::from(plain);
+            let z = values[c];
+            let s = z.re * z.re + z.im * z.im;
+            // Not finite, or small enough to have underflowed: NaN, which no compare below
+            // counts, and left to the closer look whole.
+            let plain = s < f64::INFINITY && s > SQUARE_FLOOR;
+            let s = if plain { s } else { f64::NAN };
+            let (l0, l1, l2) = (f64::from(lo0[c]), f64::from(lo1[c]), f64::from(lo2[c]));
+            let (h0, h1, h2) = (f64::from(hi0[c]), f64::from(hi1[c]), f64::from(hi2[c]));
+            below0[c] += u32::from(s < l0);
+            below1[c] += u32::from(s < l1);
+            below2[c] += u32::from(s < l2);
+            let inside =
+                ((s >= l0) & (s <= h0)) | ((s >= l1) & (s <= h1)) | ((s >= l2) & (s <= h2));
+            near[c] = u8::from(inside | !plain);
         }
-        for k in 0..3 {
-            let lo = &windows.squared_lo[k * row..k * row + count];
-            let hi = &windows.squared_hi[k * row..k * row + count];
-            let below = &mut self.below[k * row..k * row + count];
-            for c in 0..count {
-                let square = squares[c];
-                below[c] += u64::from(square < lo[c]);
-                near[c] |= (square >= lo[c]) & (square <= hi[c]);
-            }
-        }
-        for (c, z) in values.iter().enumerate() {
-            if !self.near[c] {
-                continue;
-            }
-            let square = self.squares[c];
-            if square.is_nan() {
-                // Neither counted valid nor below: the value as `hypot` gives it decides.
-                self.add_one(windows, c, z.norm());
-                continue;
-            }
-            let v = z.norm();
-            for (k, &window) in windows.bounds[c].iter().enumerate() {
-                let (lo2, hi2) = (
-                    windows.squared_lo[k * row + c],
-                    windows.squared_hi[k * row + c],
-                );
-                // Counted already if surely below; otherwise decided by |z| itself.
-                if square < lo2 || square > hi2 {
+    }
+
+    /// Settles the columns [`Tally::mark_and_count`] marked, by |z| itself.
+    fn look_closer(&mut self, windows: &Windows, values: &[num_complex::Complex64]) {
+        let row = self.invalid.len();
+        let near = std::mem::take(&mut self.near);
+        // Eight marks (0 or 1) a word: most words are all zero and skipped at once.
+        for (word, marks) in near.chunks(8).enumerate() {
+            let mut bytes = [0u8; 8];
+            bytes[..marks.len()].copy_from_slice(marks);
+            let mut bits = u64::from_le_bytes(bytes);
+            while bits != 0 {
+                let c = word * 8 + bits.trailing_zeros() as usize / 8;
+                bits &= bits - 1;
+                let z = values[c];
+                let square = z.re * z.re + z.im * z.im;
+                let v = z.norm();
+                if !(square < f64::INFINITY && square > SQUARE_FLOOR) {
+                    // Neither counted nor placed yet: the value as `hypot` gives it decides.
+                    self.add_one(windows, c, v);
                     continue;
                 }
-                self.place(c, k, window, v);
+                for (k, &window) in windows.bounds[c].iter().enumerate() {
+                    let lo2 = f64::from(windows.squared_lo[k * row + c]);
+                    let hi2 = f64::from(windows.squared_hi[k * row + c]);
+                    // Counted already if surely below; otherwise decided by |z| itself.
+                    if square < lo2 || square > hi2 {
+                        continue;
+                    }
+                    self.place(c, k, window, v);
+                }
             }
         }
+        self.near = near;
     }
 
     /// Counts `v` below window k of column c, or keeps it if inside the window (its bounds).
     fn place(&mut self, c: usize, k: usize, (lo, hi): (f64, f64), v: f64) {
         if v.total_cmp(&lo) == Ordering::Less {
-            self.below[k * self.valid.len() + c] += 1;
+            self.below[k * self.invalid.len() + c] += 1;
         } else if v.total_cmp(&hi) != Ordering::Greater {
             self.kept[c * 3 + k].push(v);
         }
     }
 
+    /// Adds value `v` of column c to the current row.
     fn add_one(&mut self, windows: &Windows, c: usize, v: f64) {
         if v.is_nan() {
+            self.invalid[c] += 1;
             return;
         }
-        self.valid[c] += 1;
         for (k, &window) in windows.bounds[c].iter().enumerate() {
             self.place(c, k, window, v);
         }
     }
 
+    /// Column c's values that are not NaN.
+    fn valid(&self, c: usize) -> u64 {
+        self.rows - self.invalid[c]
+    }
+
+    /// Values below window k of column c.
+    fn below(&self, c: usize, k: usize) -> u64 {
+        let i = k * self.invalid.len() + c;
+        self.below_total[i] + u64::from(self.below[i])
+    }
+
     /// Two tallies as one.
     pub(super) fn merge(mut self, mut other: Tally) -> Tally {
-        for (a, b) in self.valid.iter_mut().zip(&other.valid) {
+        self.fold();
+        other.fold();
+        self.rows += other.rows;
+        for (a, b) in self.invalid.iter_mut().zip(&other.invalid) {
             *a += b;
         }
-        for (a, b) in self.below.iter_mut().zip(&other.below) {
+        for (a, b) in self.below_total.iter_mut().zip(&other.below_total) {
             *a += b;
         }
         for (a, b) in self.kept.iter_mut().zip(other.kept.iter_mut()) {
@@ -268,17 +361,17 @@ impl Tally {
     /// Each column's percentiles as [`super::percentile`] gives them on all its values, or
     /// None if an order statistic they need is outside its window.
     pub(super) fn percentiles(mut self) -> Option<Vec<[f64; 3]>> {
-        let row = self.valid.len();
+        let row = self.invalid.len();
         (0..row)
             .map(|c| {
-                let n = self.valid[c] as usize;
+                let n = self.valid(c) as usize;
                 if n == 0 {
                     return Some([f64::NAN; 3]);
                 }
                 let mut out = [0.0; 3];
                 for (k, &p) in PERCENTILES.iter().enumerate() {
                     let (i, frac) = super::rank_of(p, n);
-                    let below = self.below[k * row + c] as usize;
+                    let below = self.below(c, k) as usize;
                     let kept = &mut self.kept[c * 3 + k];
                     // The rank among the kept values, and the next one if it is read too.
                     let j = i.checked_sub(below)?;
@@ -402,8 +495,16 @@ mod tests {
                 }
             }
         }
-        assert_eq!(by_square.valid, by_magnitude.valid);
-        assert_eq!(by_square.below, by_magnitude.below);
+        for c in 0..row {
+            assert_eq!(by_square.valid(c), by_magnitude.valid(c), "column {c}");
+            for k in 0..3 {
+                assert_eq!(
+                    by_square.below(c, k),
+                    by_magnitude.below(c, k),
+                    "column {c}"
+                );
+            }
+        }
         assert_eq!(by_square.kept, by_magnitude.kept);
     }
 }
