@@ -491,7 +491,7 @@ mod tests {
         let (tokens, _) =
             expand_file(&root.join("models/hand8_isolator_dva.havoc"), &root).unwrap();
         let before = tokens.to_string();
-        assert!(before.matches(":: havoc_core").count() > 100);
+        assert!(before.matches(":: havoc_core").count() > 50);
         let after = rebase_core(tokens, &quote!(krate::core_reexport)).to_string();
         assert!(!after.contains("havoc_core"), "a path was left");
         assert_eq!(

@@ -87,6 +87,17 @@ impl<T> SymSparse<T> {
         &self.values
     }
 
+    /// The stored values, to overwrite in place (the pattern stays).
+    pub fn values_mut(&mut self) -> &mut [T] {
+        &mut self.values
+    }
+
+    /// Whether `other` is stored on the very same pattern (one mapped from the other, or both
+    /// from a third), so that their values correspond position by position.
+    pub fn shares_pattern<U>(&self, other: &SymSparse<U>) -> bool {
+        std::sync::Arc::ptr_eq(&self.pattern, &other.pattern)
+    }
+
     /// The same pattern with each value mapped.
     pub fn map<U>(&self, f: impl FnMut(&T) -> U) -> SymSparse<U> {
         SymSparse {

@@ -80,6 +80,66 @@ impl Tape {
         }
     }
 
+    /// The tape with every instruction that reads only the parameters for which `fixed` is
+    /// true (and constants) computed once at `params` and stored as a constant, and the
+    /// instructions no longer read dropped: for evaluating at many parameter sets that differ
+    /// only in the other parameters, where it gives the same values bit for bit.
+    pub fn with_fixed(&self, params: &[f64], fixed: impl Fn(usize) -> bool) -> Tape {
+        let count = self.ops.len();
+        // Each instruction's value where it is constant.
+        let mut constant: Vec<Option<f64>> = Vec::with_capacity(count);
+        for op in &self.ops {
+            let at = |i: usize| constant[i];
+            let value = match *op {
+                Op::Const(bits) => Some(f64::from_bits(bits)),
+                Op::Param(p) => fixed(p).then(|| params[p]),
+                Op::Add(a, b) => at(a).zip(at(b)).map(|(a, b)| a + b),
+                Op::Mul(a, b) => at(a).zip(at(b)).map(|(a, b)| a * b),
+                Op::Div(a, b) => at(a).zip(at(b)).map(|(a, b)| a / b),
+                Op::Call(f, a) => at(a).map(|a| f.apply(a)),
+            };
+            constant.push(value);
+        }
+        // What the roots still read (operands are earlier instructions, so one pass back).
+        let mut read = vec![false; count];
+        for &r in &self.roots {
+            read[r] = true;
+        }
+        for i in (0..count).rev() {
+            if read[i] && constant[i].is_none() {
+                match self.ops[i] {
+                    Op::Add(a, b) | Op::Mul(a, b) | Op::Div(a, b) => {
+                        read[a] = true;
+                        read[b] = true;
+                    }
+                    Op::Call(_, a) => read[a] = true,
+                    Op::Const(_) | Op::Param(_) => {}
+                }
+            }
+        }
+        let mut builder = Builder::default();
+        let mut new_index = vec![usize::MAX; count];
+        for i in 0..count {
+            if !read[i] {
+                continue;
+            }
+            let at = |j: usize| new_index[j];
+            let op = match (constant[i], self.ops[i]) {
+                (Some(v), _) => Op::Const(v.to_bits()),
+                (None, Op::Add(a, b)) => Op::Add(at(a), at(b)),
+                (None, Op::Mul(a, b)) => Op::Mul(at(a), at(b)),
+                (None, Op::Div(a, b)) => Op::Div(at(a), at(b)),
+                (None, Op::Call(f, a)) => Op::Call(f, at(a)),
+                (None, op) => op,
+            };
+            new_index[i] = builder.op(op);
+        }
+        Tape {
+            roots: self.roots.iter().map(|&r| new_index[r]).collect(),
+            ops: builder.ops,
+        }
+    }
+
     /// The values of the expressions at `params`.
     pub fn eval(&self, params: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; self.len()];
@@ -177,55 +237,109 @@ impl EquationsTape {
         }
     }
 
+    /// [`EquationsTape::with_fixed`] as [`Tape::with_fixed`] does it: the entries that read
+    /// only fixed parameters computed once at `params`.
+    pub fn with_fixed(&self, params: &[f64], fixed: impl Fn(usize) -> bool) -> EquationsTape {
+        EquationsTape {
+            tape: self.tape.with_fixed(params, fixed),
+            ..self.clone()
+        }
+    }
+
     /// The numeric equations at `params`, equal bit for bit to
     /// [`Equations::evaluate`].
     pub fn evaluate(&self, params: &[f64]) -> Evaluated {
-        let values = self.tape.eval(params);
-        let n = self.n;
-        let mut rest = values.as_slice();
+        let mut out = self.blank();
+        self.evaluate_into(params, &mut TapeWork::default(), &mut out);
+        out
+    }
+
+    /// [`EquationsTape::evaluate`] into `out`, in place where `out` was made by this tape
+    /// (or one of the same equations), with `work`'s buffers: no allocation in a loop over
+    /// parameter sets.
+    pub fn evaluate_into(&self, params: &[f64], work: &mut TapeWork, out: &mut Evaluated) {
+        if !self.made(out) {
+            *out = self.blank();
+        }
+        work.values.resize(self.tape.len(), 0.0);
+        self.tape
+            .eval_into(params, &mut work.scratch, &mut work.values);
+        let mut rest = work.values.as_slice();
         let mut take = |len: usize| {
             let (head, tail) = rest.split_at(len);
             rest = tail;
-            head.to_vec()
+            head
         };
-        let [pm, pc, pk] = &self.patterns;
-        let m = pm.with_values(take(pm.stored()));
-        let c = pc.with_values(take(pc.stored()));
-        let k = pk.with_values(take(pk.stored()));
-        let (kb, cb) = (take(n), take(n));
-        let own = take(3);
-        // Each term's row, then its offset.
-        let n_terms = self.terms.output.len();
-        let mut term_rows = Vec::with_capacity(n_terms * n);
-        let mut term_offsets = Vec::with_capacity(n_terms);
-        for _ in 0..n_terms {
-            term_rows.extend(take(n));
-            term_offsets.push(take(1)[0]);
+        let n = self.n;
+        for mat in [&mut out.m, &mut out.c, &mut out.k] {
+            let len = mat.stored();
+            mat.values_mut().copy_from_slice(take(len));
         }
-        let (force_k, force_c, force_m) = (take(n + 1), take(n + 1), take(n + 1));
-        let drive_point = self.has_drive_point.then(|| take(n));
+        out.kb.copy_from_slice(take(n));
+        out.cb.copy_from_slice(take(n));
+        let own = take(3);
+        (out.kbb, out.cbb, out.mbb) = (own[0], own[1], own[2]);
+        // Each term's row, then its offset.
+        for t in 0..out.term_offsets.len() {
+            out.term_rows[t * n..(t + 1) * n].copy_from_slice(take(n));
+            out.term_offsets[t] = take(1)[0];
+        }
+        for row in [&mut out.force_k, &mut out.force_c, &mut out.force_m] {
+            row.copy_from_slice(take(n + 1));
+        }
+        if let Some(drive_point) = &mut out.drive_point {
+            drive_point.copy_from_slice(take(n));
+        }
+    }
+
+    /// Whether `out` has this tape's layout: its matrices on the same patterns.
+    fn made(&self, out: &Evaluated) -> bool {
+        let [pm, pc, pk] = &self.patterns;
+        out.n == self.n
+            && out.m.shares_pattern(pm)
+            && out.c.shares_pattern(pc)
+            && out.k.shares_pattern(pk)
+            && out.term_output == self.terms.output
+            && out.term_order == self.terms.order
+            && out.term_power == self.terms.power
+            && out.drive_point.is_some() == self.has_drive_point
+    }
+
+    /// Equations of this tape's layout with every value zero.
+    fn blank(&self) -> Evaluated {
+        let n = self.n;
+        let n_terms = self.terms.output.len();
+        let [pm, pc, pk] = &self.patterns;
+        let zeros = |p: &crate::SymSparse<()>| p.map(|_| 0.0);
         Evaluated {
             n,
-            m,
-            c,
-            k,
-            kb,
-            cb,
-            kbb: own[0],
-            cbb: own[1],
-            mbb: own[2],
+            m: zeros(pm),
+            c: zeros(pc),
+            k: zeros(pk),
+            kb: vec![0.0; n],
+            cb: vec![0.0; n],
+            kbb: 0.0,
+            cbb: 0.0,
+            mbb: 0.0,
             n_outputs: self.n_outputs,
-            term_rows,
-            term_offsets,
+            term_rows: vec![0.0; n_terms * n],
+            term_offsets: vec![0.0; n_terms],
             term_output: self.terms.output.clone(),
             term_order: self.terms.order.clone(),
             term_power: self.terms.power.clone(),
-            drive_point,
-            force_k,
-            force_c,
-            force_m,
+            drive_point: self.has_drive_point.then(|| vec![0.0; n]),
+            force_k: vec![0.0; n + 1],
+            force_c: vec![0.0; n + 1],
+            force_m: vec![0.0; n + 1],
         }
     }
+}
+
+/// The buffers of [`EquationsTape::evaluate_into`], kept between calls.
+#[derive(Clone, Debug, Default)]
+pub struct TapeWork {
+    scratch: Vec<f64>,
+    values: Vec<f64>,
 }
 
 #[cfg(test)]
@@ -276,9 +390,49 @@ mod tests {
                         .map(|v| v * 2f64.powf(2.0 * next() - 1.0))
                         .collect()
                 };
-                assert_eq!(tape.evaluate(&values), eqs.evaluate(&values), "{file:?}");
+                let expected = eqs.evaluate(&values);
+                assert_eq!(tape.evaluate(&values), expected, "{file:?}");
+                // In place over another parameter set's equations, and with every other
+                // parameter fixed at these values (the varied ones read from a set that
+                // differs only in them).
+                let mut reused = tape.evaluate(&defaults);
+                let mut work = TapeWork::default();
+                tape.evaluate_into(&values, &mut work, &mut reused);
+                assert_eq!(reused, expected, "{file:?}");
+                let fixed = tape.with_fixed(&values, |p| p % 3 != trial % 3);
+                let mut others = defaults.clone();
+                for (p, v) in others.iter_mut().enumerate() {
+                    if p % 3 == trial % 3 {
+                        *v = values[p];
+                    }
+                }
+                fixed.evaluate_into(&others, &mut work, &mut reused);
+                assert_eq!(reused, expected, "{file:?} with fixed parameters");
             }
         }
+    }
+
+    /// Fixing a parameter folds what reads only it (and constants) into constants and drops
+    /// what is no longer read; the values stay those of the whole tape.
+    #[test]
+    fn fixed_parameters_are_folded() {
+        let (b, k) = (Expr::Param(0), Expr::Param(1));
+        let c = Expr::call(Func::Cos, b.clone());
+        let entries = [c.clone() * k.clone(), c.clone() * k.clone() + k.clone(), b];
+        let tape = Tape::new(&entries);
+        let x = [0.3f64, 2.0];
+        let fixed = tape.with_fixed(&x, |p| p == 0);
+        // cos(beta), beta, k, cos(beta)*k, (cos(beta)*k)+k: beta itself is still an output.
+        assert_eq!(fixed.instructions(), 5);
+        assert!(fixed.ops.iter().all(|op| !matches!(op, Op::Call(..))));
+        for k in [2.0, -1.5, 1e300] {
+            let y = [0.3, k];
+            assert_eq!(fixed.eval(&y), tape.eval(&y));
+        }
+        // Everything fixed: constants only, one per distinct value.
+        let all = tape.with_fixed(&x, |_| true);
+        assert!(all.ops.iter().all(|op| matches!(op, Op::Const(_))));
+        assert_eq!(all.eval(&[9.0, 9.0]), tape.eval(&x));
     }
 
     #[test]

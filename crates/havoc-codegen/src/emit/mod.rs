@@ -55,8 +55,63 @@ pub fn param_ident(name: &str) -> Ident {
     }
 }
 
+/// What a generated expression names: the parameters' `let` bindings, and the functions'
+/// calls (sin, cos, ...), each distinct one bound once before the entries. A model's rotary
+/// links repeat cos β in dozens of entries, and the compiler does not merge calls of a
+/// function it cannot see is pure: unmerged, hand8's `Prepared::new` made 88 calls.
+pub(crate) struct Names<'a> {
+    params: &'a [String],
+    /// Each distinct call, by its text (its argument's calls already named), and its local.
+    calls: std::collections::HashMap<String, Ident>,
+}
+
+impl<'a> Names<'a> {
+    /// The names of `params` and of every distinct call in `exprs`, with the bindings of
+    /// the calls (to follow the parameters' bindings), inner calls first.
+    pub(crate) fn new<'e>(
+        params: &'a [String],
+        exprs: impl IntoIterator<Item = &'e Expr>,
+    ) -> (Names<'a>, Vec<TokenStream>) {
+        let mut names = Names {
+            params,
+            calls: std::collections::HashMap::new(),
+        };
+        let mut bindings = Vec::new();
+        for e in exprs {
+            names.bind_calls(e, &mut bindings);
+        }
+        (names, bindings)
+    }
+
+    /// Binds the calls of `e` not bound yet, inner ones first.
+    fn bind_calls(&mut self, e: &Expr, bindings: &mut Vec<TokenStream>) {
+        match e {
+            Expr::Const(_) | Expr::Param(_) => {}
+            Expr::Add(ts) | Expr::Mul(ts) => {
+                for t in ts {
+                    self.bind_calls(t, bindings);
+                }
+            }
+            Expr::Div(a, b) => {
+                self.bind_calls(a, bindings);
+                self.bind_calls(b, bindings);
+            }
+            Expr::Call(f, a) => {
+                self.bind_calls(a, bindings);
+                let call = call(*f, expr(a, self));
+                let key = call.to_string();
+                if !self.calls.contains_key(&key) {
+                    let id = format_ident!("__call{}", self.calls.len());
+                    bindings.push(quote!(let #id: f64 = #call;));
+                    self.calls.insert(key, id);
+                }
+            }
+        }
+    }
+}
+
 /// `(a op b op c)`.
-fn join(items: &[Expr], names: &[String], op: TokenStream) -> TokenStream {
+fn join(items: &[Expr], names: &Names, op: TokenStream) -> TokenStream {
     let mut out = TokenStream::new();
     for (k, e) in items.iter().enumerate() {
         if k > 0 {
@@ -67,12 +122,28 @@ fn join(items: &[Expr], names: &[String], op: TokenStream) -> TokenStream {
     quote!((#out))
 }
 
-/// An expression as Rust, over `let` bindings named like the parameters.
-fn expr(e: &Expr, names: &[String]) -> TokenStream {
+/// A call of havoc-core's `f` on `arg`.
+fn call(f: Func, arg: TokenStream) -> TokenStream {
+    let name = match f {
+        Func::Sin => "sin",
+        Func::Cos => "cos",
+        Func::Tan => "tan",
+        Func::Sqrt => "sqrt",
+        Func::Exp => "exp",
+        Func::Ln => "ln",
+        Func::Abs => "abs",
+    };
+    let f = format_ident!("{}", name);
+    quote!(::havoc_core::math::#f(#arg))
+}
+
+/// An expression as Rust, over `let` bindings named like the parameters and the calls
+/// [`Names`] bound (a call not bound is made where it stands).
+fn expr(e: &Expr, names: &Names) -> TokenStream {
     match e {
         Expr::Const(c) => lit(*c),
         Expr::Param(i) => {
-            let id = param_ident(&names[*i]);
+            let id = param_ident(&names.params[*i]);
             quote!(#id)
         }
         Expr::Add(ts) => join(ts, names, quote!(+)),
@@ -82,18 +153,11 @@ fn expr(e: &Expr, names: &[String]) -> TokenStream {
             quote!((#a / #b))
         }
         Expr::Call(f, a) => {
-            let a = expr(a, names);
-            let name = match f {
-                Func::Sin => "sin",
-                Func::Cos => "cos",
-                Func::Tan => "tan",
-                Func::Sqrt => "sqrt",
-                Func::Exp => "exp",
-                Func::Ln => "ln",
-                Func::Abs => "abs",
-            };
-            let f = format_ident!("{}", name);
-            quote!(::havoc_core::math::#f(#a))
+            let call = call(*f, expr(a, names));
+            match names.calls.get(&call.to_string()) {
+                Some(id) => quote!(#id),
+                None => call,
+            }
         }
     }
 }

@@ -266,7 +266,7 @@ pub fn explore_on<F: Family>(
                     first_unstable.fetch_min(i, Ordering::Relaxed);
                     f64::NAN
                 } else if let Some(sys) = sys {
-                    let mut s = family.at(values, sys);
+                    let mut s = family.at(values, &sys);
                     let base_rms = if varies_base {
                         goal.base_rms(values).transpose()
                     } else {

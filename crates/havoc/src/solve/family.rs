@@ -20,8 +20,8 @@ pub trait Family: Sync {
     /// What it makes.
     type Response: FrequencyResponse;
     /// The response at `values` (SI, in the model's parameter order), whose equations
-    /// evaluate to `system`.
-    fn at(&self, values: &[f64], system: Evaluated) -> Self::Response;
+    /// evaluate to `system` (borrowed: a campaign evaluates each set into one buffer).
+    fn at(&self, values: &[f64], system: &Evaluated) -> Self::Response;
 }
 
 /// The interpreter: a [`Solver`] per parameter set on one plan.
@@ -47,9 +47,9 @@ impl Interpreted {
 impl Family for Interpreted {
     type Response = Solver;
 
-    fn at(&self, _values: &[f64], system: Evaluated) -> Solver {
+    fn at(&self, _values: &[f64], system: &Evaluated) -> Solver {
         Solver::with_program(
-            system,
+            system.clone(),
             Arc::clone(&self.plan),
             Arc::clone(&self.program),
             self.n_outputs,
@@ -69,7 +69,7 @@ where
 {
     type Response = R;
 
-    fn at(&self, values: &[f64], _system: Evaluated) -> R {
+    fn at(&self, values: &[f64], _system: &Evaluated) -> R {
         (self.0)(values)
     }
 }

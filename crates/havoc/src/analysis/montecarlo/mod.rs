@@ -10,7 +10,7 @@ use rand_distr::{Distribution, Normal, Uniform};
 use rayon::prelude::*;
 
 use havoc_core::FrequencyResponse;
-use havoc_model::tape::EquationsTape;
+use havoc_model::tape::{EquationsTape, TapeWork};
 use havoc_model::Equations;
 use num_complex::Complex64;
 
@@ -175,6 +175,10 @@ fn solve_grid<'b, R: FrequencyResponse>(
 
 /// Per-thread buffers of a campaign.
 struct Scratch {
+    /// The sample's equations, evaluated in place.
+    system: havoc_model::Evaluated,
+    /// The tape's buffers.
+    tape: TapeWork,
     /// One sample's outputs over a grid, output-minor.
     batched: Vec<Complex64>,
     /// One output's |T| over the band-RMS frequencies.
@@ -185,8 +189,15 @@ struct Scratch {
 }
 
 impl Scratch {
-    fn new(values: usize, band_points: usize, outputs: usize) -> Scratch {
+    fn new(
+        system: havoc_model::Evaluated,
+        values: usize,
+        band_points: usize,
+        outputs: usize,
+    ) -> Scratch {
         Scratch {
+            system,
+            tape: TapeWork::default(),
             batched: vec![Complex64::new(0.0, 0.0); values],
             band: vec![0.0; band_points],
             rms: vec![0.0; outputs],
@@ -328,8 +339,9 @@ fn run_with_pilot<F: Family>(
     // band RMS of each output.
     let rms_columns = if rms_freqs.is_some() { n_out } else { 0 };
     let row = (freqs.len() * n_out + rms_columns).max(1);
-    // The entries are evaluated through one tape of their shared subexpressions.
-    let tape = EquationsTape::new(eqs);
+    // The entries are evaluated through one tape of their shared subexpressions, with what
+    // reads only parameters that are not varied computed once.
+    let tape = EquationsTape::new(eqs).with_fixed(base, |p| !varied.iter().any(|v| v.param == p));
     let to_omegas =
         |f: &[f64]| -> Vec<f64> { f.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect() };
     let omegas = to_omegas(freqs);
@@ -339,6 +351,7 @@ fn run_with_pilot<F: Family>(
     let first_unstable: std::sync::Mutex<Option<(usize, Vec<f64>)>> = Default::default();
     let new_scratch = || {
         Scratch::new(
+            tape.evaluate(base),
             n_out * most_points,
             rms_freqs.as_ref().map_or(0, Vec::len),
             n_out,
@@ -348,8 +361,8 @@ fn run_with_pilot<F: Family>(
     // tally leaves out): the draws it rejected and whether it was unstable.
     let sample = |scratch: &mut Scratch, i: usize, sink: Sink<'_>| {
         let values = draw_valid(varied, base, seed, i, valid, &mut scratch.redrawn)?;
-        let sys = tape.evaluate(&values);
-        if crate::modal::is_unstable(&plan, &sys, &eqs.massless) {
+        tape.evaluate_into(&values, &mut scratch.tape, &mut scratch.system);
+        if crate::modal::is_unstable(&plan, &scratch.system, &eqs.massless) {
             if let Sink::Row(out) = sink {
                 out.fill(f64::NAN);
             }
@@ -360,7 +373,7 @@ fn run_with_pilot<F: Family>(
             tick();
             return Ok::<_, MonteCarloError>((std::mem::take(&mut scratch.redrawn), 1usize));
         }
-        let mut s = family.at(&values, sys);
+        let mut s = family.at(&values, &scratch.system);
         let grid = freqs.len() * n_out;
         let table = solve_grid(&mut s, &omegas, &mut scratch.batched, i)?;
         let sink = match sink {
@@ -413,24 +426,9 @@ fn run_with_pilot<F: Family>(
         None => None,
         Some(pilot) => {
             let (table, pilot_redrawn, pilot_unstable) = keep_all(0..pilot)?;
-            let windows = windows::Windows::from_pilot(&table, row);
-            let (mut tally, redrawn, unstable) = (pilot..samples)
-                .into_par_iter()
-                .with_min_len(windows::STREAM_CHUNK)
-                .try_fold(
-                    || (windows::Tally::new(row), new_scratch(), 0, 0),
-                    |(mut tally, mut scratch, redrawn, unstable), i| {
-                        let (r, u) = sample(&mut scratch, i, Sink::Tally(&mut tally, &windows))?;
-                        Ok::<_, MonteCarloError>((tally, scratch, redrawn + r, unstable + u))
-                    },
-                )
-                .map(|folded| folded.map(|(tally, _, r, u)| (tally, r, u)))
-                .try_reduce(
-                    || (windows::Tally::new(row), 0, 0),
-                    |a, b| Ok((a.0.merge(b.0), a.1 + b.1, a.2 + b.2)),
-                )?;
-            // The pilot's rows too, in parallel blocks of rows.
-            let pilot_tally = table
+            let mut windows = windows::Windows::from_pilot(&table, row);
+            // The pilot's rows first, in parallel blocks of rows; then its table is freed.
+            let mut tally = table
                 .par_chunks(row * windows::STREAM_CHUNK)
                 .map(|rows| {
                     let mut tally = windows::Tally::new(row);
@@ -440,10 +438,38 @@ fn run_with_pilot<F: Family>(
                     tally
                 })
                 .reduce(|| windows::Tally::new(row), windows::Tally::merge);
-            tally = tally.merge(pilot_tally);
+            drop(table);
+            let (mut redrawn, mut unstable) = (pilot_redrawn, pilot_unstable);
+            // Stretch after stretch, the windows narrowed between them from every value
+            // so far (each stretch keeps a smaller share of its values).
+            for phase in windows::phases(pilot, samples) {
+                let last = phase.end == samples;
+                let (phase_tally, r, u) = phase
+                    .into_par_iter()
+                    .with_min_len(windows::STREAM_CHUNK)
+                    .try_fold(
+                        || (windows::Tally::new(row), new_scratch(), 0, 0),
+                        |(mut tally, mut scratch, redrawn, unstable), i| {
+                            let (r, u) =
+                                sample(&mut scratch, i, Sink::Tally(&mut tally, &windows))?;
+                            Ok::<_, MonteCarloError>((tally, scratch, redrawn + r, unstable + u))
+                        },
+                    )
+                    .map(|folded| folded.map(|(tally, _, r, u)| (tally, r, u)))
+                    .try_reduce(
+                        || (windows::Tally::new(row), 0, 0),
+                        |a, b| Ok((a.0.merge(b.0), a.1 + b.1, a.2 + b.2)),
+                    )?;
+                tally = tally.merge(phase_tally);
+                redrawn += r;
+                unstable += u;
+                if !last {
+                    windows = tally.narrow(&windows);
+                }
+            }
             tally
                 .percentiles()
-                .map(|columns| (columns, pilot_redrawn + redrawn, pilot_unstable + unstable))
+                .map(|columns| (columns, redrawn, unstable))
         }
     };
     let (columns, redrawn, unstable) = match windowed {

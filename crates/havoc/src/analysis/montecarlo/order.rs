@@ -14,6 +14,17 @@ pub(super) fn order_statistics(values: &mut [f64], ranks: &[usize]) -> impl Fn(u
     move |rank| from_total_order_key(found[wanted.partition_point(|&r| r < rank)])
 }
 
+/// [`order_statistics`] leaving `values` as they were but for their order.
+pub(super) fn order_statistics_reordering(
+    values: &mut [f64],
+    ranks: &[usize],
+) -> impl Fn(usize) -> f64 {
+    let value = order_statistics(values, ranks);
+    // The keys' transformation is its own inverse.
+    total_order_keys(values);
+    value
+}
+
 /// The values as integers that order as `f64::total_cmp` orders the values (its own
 /// transformation of the bits), in place: selection then compares integers.
 fn total_order_keys(values: &mut [f64]) -> &mut [i64] {

@@ -92,7 +92,12 @@ impl Windows {
     /// The windows from a pilot's rows (`row` values a sample; NaN values, of unstable
     /// samples, left out).
     pub(super) fn from_pilot(table: &[f64], row: usize) -> Windows {
-        let bounds: Vec<[(f64, f64); 3]> = super::per_column(table, row, bounds_of);
+        Windows::from_bounds(super::per_column(table, row, bounds_of))
+    }
+
+    /// The windows of the given bounds, a column's three at a time.
+    fn from_bounds(bounds: Vec<[(f64, f64); 3]>) -> Windows {
+        let row = bounds.len();
         let mut squared_lo = vec![0.0; 3 * row];
         let mut squared_hi = vec![0.0; 3 * row];
         for (c, b) in bounds.iter().enumerate() {
@@ -123,17 +128,41 @@ fn bounds_of(column: &mut [f64]) -> [(f64, f64); 3] {
         // and the campaign keeps everything.
         return [(f64::INFINITY, f64::NEG_INFINITY); 3];
     }
-    let ranks = PERCENTILES.map(|p| {
+    let ranks = window_ranks(n);
+    let wanted: Vec<usize> = ranks.iter().flatten().copied().collect();
+    let value = order::order_statistics(column, &wanted);
+    ranks.map(|[lo, hi]| (value(lo), value(hi)))
+}
+
+/// The ranks among `n` values (n > 0) of each percentile's window: six standard deviations
+/// of the percentile's rank and two more either side of it, and one more above.
+///
+/// A later percentile of more values lies within that many of the `n` values' order
+/// statistics but for a chance of about 2·10⁻⁹ a window: the rank of a percentile among the
+/// first `n` of the samples has a standard deviation of at most √(n p (1 − p)).
+fn window_ranks(n: usize) -> [[usize; 2]; 3] {
+    PERCENTILES.map(|p| {
         let q = p / 100.0;
         let rank = q * (n - 1) as f64;
         let margin = (6.0 * (n as f64 * q * (1.0 - q)).sqrt()).ceil() as usize + 2;
         let lo_rank = (rank.floor() as usize).saturating_sub(margin);
         let hi_rank = (rank.ceil() as usize + 1 + margin).min(n - 1);
         [lo_rank, hi_rank]
-    });
-    let wanted: Vec<usize> = ranks.iter().flatten().copied().collect();
-    let value = order::order_statistics(column, &wanted);
-    ranks.map(|[lo, hi]| (value(lo), value(hi)))
+    })
+}
+
+/// The stretches of a windowed campaign after its pilot of `pilot` samples: each three
+/// times as long as every sample before it together, the windows narrowed between them (see
+/// [`Tally::narrow`]), the last ending at `samples`.
+pub(super) fn phases(pilot: usize, samples: usize) -> Vec<std::ops::Range<usize>> {
+    let mut phases = Vec::new();
+    let mut start = pilot;
+    while start < samples {
+        let end = start.saturating_mul(3).min(samples).max(start + 1);
+        phases.push(start..end);
+        start = end;
+    }
+    phases
 }
 
 /// Counts below and values inside the windows, per column and percentile.
@@ -338,6 +367,69 @@ impl Tally {
         self.below_total[i] + u64::from(self.below[i])
     }
 
+    /// Narrower windows from the values this tally holds (every sample's so far), and the
+    /// tally re-counted in them: each window shrinks to [`window_ranks`] of the values seen,
+    /// within its old bounds. Exact as the first windows are: a value below a window is
+    /// counted, one above dropped, one inside kept, and a percentile that falls outside is
+    /// found when the percentiles are read.
+    pub(super) fn narrow(&mut self, windows: &Windows) -> Windows {
+        use rayon::prelude::*;
+        self.fold();
+        let row = self.invalid.len();
+        let valid: Vec<u64> = (0..row).map(|c| self.valid(c)).collect();
+        let below: Vec<[u64; 3]> = (0..row)
+            .map(|c| [0, 1, 2].map(|k| self.below(c, k)))
+            .collect();
+        // Per column: the new bounds and how many kept values fell below them.
+        let narrowed: Vec<([(f64, f64); 3], [u64; 3])> = self
+            .kept
+            .par_chunks_mut(3)
+            .zip(&windows.bounds)
+            .zip(valid.par_iter().zip(&below))
+            .map(|((kept, &old), (&n, below))| {
+                let mut bounds = old;
+                let mut newly_below = [0; 3];
+                if n == 0 {
+                    return (bounds, newly_below);
+                }
+                let ranks = window_ranks(n as usize);
+                for k in 0..3 {
+                    let kept = &mut kept[k];
+                    let at = |rank: usize| {
+                        rank.checked_sub(below[k] as usize)
+                            .filter(|&j| j < kept.len())
+                    };
+                    let [lo_rank, hi_rank] = ranks[k];
+                    let (lo, hi) = (at(lo_rank), at(hi_rank));
+                    let wanted: Vec<usize> = [lo, hi].into_iter().flatten().collect();
+                    let value = order::order_statistics_reordering(kept, &wanted);
+                    // A rank outside the old window leaves that bound where it was.
+                    let (lo, hi) = (lo.map_or(old[k].0, &value), hi.map_or(old[k].1, &value));
+                    let mut fell_below = 0;
+                    kept.retain(|v| match (v.total_cmp(&lo), v.total_cmp(&hi)) {
+                        (Ordering::Less, _) => {
+                            fell_below += 1;
+                            false
+                        }
+                        (_, Ordering::Greater) => false,
+                        _ => true,
+                    });
+                    newly_below[k] = fell_below;
+                    bounds[k] = (lo, hi);
+                }
+                (bounds, newly_below)
+            })
+            .collect();
+        let mut bounds = Vec::with_capacity(row);
+        for (c, (b, newly_below)) in narrowed.into_iter().enumerate() {
+            for (k, n) in newly_below.into_iter().enumerate() {
+                self.below_total[k * row + c] += n;
+            }
+            bounds.push(b);
+        }
+        Windows::from_bounds(bounds)
+    }
+
     /// Two tallies as one.
     pub(super) fn merge(mut self, mut other: Tally) -> Tally {
         self.fold();
@@ -442,6 +534,68 @@ mod tests {
             tally.add(&windows, &[v]);
         }
         assert!(tally.percentiles().is_none());
+    }
+
+    /// Windows narrowed twice along the way (after 1,200 and 3,600 of 20,000 rows, pilot of
+    /// 400) still give every column's exact percentiles, keep less than half the values the
+    /// pilot's windows alone keep of a continuous column, and lie within them.
+    #[test]
+    fn narrowed_windows_give_the_exact_percentiles() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let (samples, row) = (20_000, 4);
+        let table: Vec<f64> = (0..samples)
+            .flat_map(|i| {
+                let unstable = i % 89 == 3;
+                let x: f64 = rng.gen_range(0.0..1.0);
+                let y: f64 = rng.gen_range(0.0..1.0);
+                [x * x, (y * 20.0).round(), 2.5, (-x).exp()].map(|v| {
+                    if unstable {
+                        f64::NAN
+                    } else {
+                        v
+                    }
+                })
+            })
+            .collect();
+        let first = Windows::from_pilot(&table[..400 * row], row);
+        let run = |narrow_at: &[usize]| {
+            let mut windows = Windows::from_pilot(&table[..400 * row], row);
+            let mut tally = Tally::new(row);
+            for (i, values) in table.chunks_exact(row).enumerate() {
+                if narrow_at.contains(&i) {
+                    windows = tally.narrow(&windows);
+                }
+                tally.add(&windows, values);
+            }
+            // The continuous columns' kept values (ties keep whole groups either way).
+            let kept: usize = [0, 3]
+                .iter()
+                .flat_map(|&c| &tally.kept[c * 3..c * 3 + 3])
+                .map(Vec::len)
+                .sum();
+            (tally.percentiles(), kept, windows)
+        };
+        let (wide, kept_wide, _) = run(&[]);
+        let (narrow, kept_narrow, windows) = run(&[1200, 3600]);
+        assert_eq!(wide, narrow);
+        let got = narrow.expect("the windows hold the percentiles");
+        for (c, got) in got.iter().enumerate() {
+            let mut column: Vec<f64> = table
+                .chunks_exact(row)
+                .map(|v| v[c])
+                .filter(|v| !v.is_nan())
+                .collect();
+            assert_eq!(*got, super::super::percentiles(&mut column), "column {c}");
+        }
+        assert!(kept_narrow * 2 < kept_wide, "{kept_narrow} of {kept_wide}");
+        for (narrowed, pilot) in windows.bounds.iter().zip(&first.bounds) {
+            for (&(lo, hi), &(plo, phi)) in narrowed.iter().zip(pilot) {
+                assert!(
+                    lo >= plo && hi <= phi && lo <= hi,
+                    "{lo} {hi} in {plo} {phi}"
+                );
+            }
+        }
     }
 
     /// The tally of complex values by |z|² (columns compared side by side, a closer look only
