@@ -307,10 +307,14 @@ impl Tally {
         let row = self.invalid.len();
         let near = std::mem::take(&mut self.near);
         // Eight marks (0 or 1) a word: most words are all zero and skipped at once.
-        for (word, marks) in near.chunks(8).enumerate() {
-            let mut bytes = [0u8; 8];
-            bytes[..marks.len()].copy_from_slice(marks);
-            let mut bits = u64::from_le_bytes(bytes);
+        let words = near.chunks_exact(8);
+        let tail = words.remainder();
+        let mut last = [0u8; 8];
+        last[..tail.len()].copy_from_slice(tail);
+        let words = words
+            .map(|w| u64::from_le_bytes(w.try_into().expect("eight marks")))
+            .chain([u64::from_le_bytes(last)]);
+        for (word, mut bits) in words.enumerate() {
             while bits != 0 {
                 let c = word * 8 + bits.trailing_zeros() as usize / 8;
                 bits &= bits - 1;
