@@ -4,8 +4,10 @@
 //! statistics fall inside it; every later value is then counted if below the window and
 //! kept if inside, so the percentile is selected among the kept values at its rank less the
 //! count below — the same order statistics, hence the same numbers, as selecting among all
-//! the values. A million samples of six outputs at 181 frequencies keep some 0.5 GB this way
-//! instead of 8.7 GB.
+//! the values. The windows narrow between stretches of the campaign as the values seen
+//! place the percentiles more closely ([`Tally::narrow`]). A million samples of six outputs at
+//! 181 frequencies hold the pilot's 0.43 GB (freed once tallied) and some 0.2 GB of kept
+//! values this way instead of 8.7 GB.
 
 use std::cmp::Ordering;
 
@@ -385,7 +387,8 @@ impl Tally {
             .map(|c| [0, 1, 2].map(|k| self.below(c, k)))
             .collect();
         // Per column: the new bounds and how many kept values fell below them.
-        let narrowed: Vec<([(f64, f64); 3], [u64; 3])> = self
+        type Narrowed = ([(f64, f64); 3], [u64; 3]);
+        let narrowed: Vec<Narrowed> = self
             .kept
             .par_chunks_mut(3)
             .zip(&windows.bounds)
