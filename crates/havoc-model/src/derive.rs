@@ -740,6 +740,36 @@ pub struct Evaluated {
 }
 
 impl Evaluated {
+    /// Becomes a copy of `other`, in the allocations it has (no allocation where both are
+    /// of the same equations' layout: a loop over parameter sets).
+    pub fn assign_from(&mut self, other: &Evaluated) {
+        for (mine, theirs) in [
+            (&mut self.m, &other.m),
+            (&mut self.c, &other.c),
+            (&mut self.k, &other.k),
+        ] {
+            if mine.shares_pattern(theirs) {
+                mine.values_mut().copy_from_slice(theirs.values());
+            } else {
+                *mine = theirs.clone();
+            }
+        }
+        self.n = other.n;
+        self.kb.clone_from(&other.kb);
+        self.cb.clone_from(&other.cb);
+        (self.kbb, self.cbb, self.mbb) = (other.kbb, other.cbb, other.mbb);
+        self.n_outputs = other.n_outputs;
+        self.term_rows.clone_from(&other.term_rows);
+        self.term_offsets.clone_from(&other.term_offsets);
+        self.term_output.clone_from(&other.term_output);
+        self.term_order.clone_from(&other.term_order);
+        self.term_power.clone_from(&other.term_power);
+        self.drive_point.clone_from(&other.drive_point);
+        self.force_k.clone_from(&other.force_k);
+        self.force_c.clone_from(&other.force_c);
+        self.force_m.clone_from(&other.force_m);
+    }
+
     /// Term t's row·x + offset.
     pub fn term_value(&self, t: usize, x: &[havoc_core::Complex64]) -> havoc_core::Complex64 {
         let n = self.n;

@@ -17,11 +17,17 @@ use crate::solver::Solver;
 
 /// Makes the response of a model at a parameter set.
 pub trait Family: Sync {
-    /// What it makes.
-    type Response: FrequencyResponse;
+    /// What it makes (kept by a worker thread from one parameter set to the next).
+    type Response: FrequencyResponse + Send;
     /// The response at `values` (SI, in the model's parameter order), whose equations
     /// evaluate to `system` (borrowed: a campaign evaluates each set into one buffer).
     fn at(&self, values: &[f64], system: &Evaluated) -> Self::Response;
+
+    /// `response` made the response at `values` (as [`Family::at`] makes it), in its
+    /// allocations where the back end can: a worker's loop over parameter sets.
+    fn renew(&self, response: &mut Self::Response, values: &[f64], system: &Evaluated) {
+        *response = self.at(values, system);
+    }
 }
 
 /// The interpreter: a [`Solver`] per parameter set on one plan.
@@ -55,6 +61,14 @@ impl Family for Interpreted {
             self.n_outputs,
         )
     }
+
+    fn renew(&self, solver: &mut Solver, values: &[f64], system: &Evaluated) {
+        if Arc::ptr_eq(solver.plan(), &self.plan) {
+            solver.renew(system);
+        } else {
+            *solver = self.at(values, system);
+        }
+    }
 }
 
 /// A compiled model: `prepare` makes its response from the parameter values (a generated
@@ -65,11 +79,52 @@ pub struct Compiled<F>(pub F);
 impl<F, R> Family for Compiled<F>
 where
     F: Fn(&[f64]) -> R + Sync,
-    R: FrequencyResponse,
+    R: FrequencyResponse + Send,
 {
     type Response = R;
 
     fn at(&self, values: &[f64], _system: &Evaluated) -> R {
         (self.0)(values)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An interpreter's solver renewed at another parameter set answers as one made there,
+    /// bit for bit (its slots, right-hand side, outputs and pivot floors all re-made).
+    #[test]
+    fn a_renewed_solver_is_a_new_one() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+        let model = havoc_model::load_model(&root.join("hand8_isolator_dva.havoc"), None)
+            .1
+            .expect("the model loads");
+        let eqs = havoc_model::derive(&model);
+        let family = Interpreted::new(&eqs);
+        let first = model.defaults();
+        let second: Vec<f64> = first
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v * (1.0 + 0.03 * (i % 5) as f64))
+            .collect();
+        let omegas: Vec<f64> = (1..200)
+            .map(|i| 2.0 * std::f64::consts::PI * i as f64 * 3.7)
+            .collect();
+        let outputs = |solver: &mut Solver| {
+            let mut out =
+                vec![havoc_core::Complex64::new(0.0, 0.0); omegas.len() * solver.n_outputs()];
+            solver
+                .outputs_batched(&omegas, &mut out)
+                .expect("it solves");
+            out
+        };
+        let mut renewed = family.at(&first, &eqs.evaluate(&first));
+        let before = outputs(&mut renewed);
+        family.renew(&mut renewed, &second, &eqs.evaluate(&second));
+        let mut made = family.at(&second, &eqs.evaluate(&second));
+        let after = outputs(&mut renewed);
+        assert_eq!(after, outputs(&mut made));
+        assert_ne!(after, before);
     }
 }

@@ -56,39 +56,47 @@ pub(crate) struct SystemTerms {
 impl SystemTerms {
     /// The terms of `sys` in `plan`'s order; `slot_kmc` is K, M and C on the plan's slots.
     pub fn new(plan: &Plan, sys: &Evaluated, slot_kmc: (&[f64], &[f64], &[f64])) -> SystemTerms {
+        let mut terms = SystemTerms {
+            rhs: Vec::new(),
+            output_start: Vec::new(),
+            outputs: Vec::new(),
+            floors: Vec::new(),
+        };
+        terms.fill(plan, sys, slot_kmc);
+        terms
+    }
+
+    /// [`SystemTerms::new`] in the allocations these terms have.
+    pub fn fill(&mut self, plan: &Plan, sys: &Evaluated, slot_kmc: (&[f64], &[f64], &[f64])) {
         let n = plan.n;
         let (zk, zm, zc) = slot_kmc;
         let tolerance = havoc_core::PIVOT_TOLERANCE_SQ;
-        let floors = (0..n)
-            .map(|k| {
-                let slots =
-                    std::iter::once(plan.diag[k]).chain(plan.columns[k].iter().map(|&(_, s)| s));
-                let mut floor = [0.0; 3];
-                for s in slots {
-                    floor[0] += zk[s] * zk[s];
-                    floor[1] += 2.0 * zk[s].abs() * zm[s].abs() + zc[s] * zc[s];
-                    floor[2] += zm[s] * zm[s];
-                }
-                floor.map(|f| f * tolerance)
-            })
-            .collect();
-        let rhs = plan.order.iter().map(|&i| (sys.kb[i], sys.cb[i])).collect();
-        let mut output_start = vec![0];
-        let mut outputs = Vec::new();
+        self.floors.clear();
+        self.floors.extend((0..n).map(|k| {
+            let slots =
+                std::iter::once(plan.diag[k]).chain(plan.columns[k].iter().map(|&(_, s)| s));
+            let mut floor = [0.0; 3];
+            for s in slots {
+                floor[0] += zk[s] * zk[s];
+                floor[1] += 2.0 * zk[s].abs() * zm[s].abs() + zc[s] * zc[s];
+                floor[2] += zm[s] * zm[s];
+            }
+            floor.map(|f| f * tolerance)
+        }));
+        self.rhs.clear();
+        self.rhs
+            .extend(plan.order.iter().map(|&i| (sys.kb[i], sys.cb[i])));
+        self.output_start.clear();
+        self.output_start.push(0);
+        self.outputs.clear();
         for t in 0..sys.term_output.len() {
             let row = &sys.term_rows[t * n..(t + 1) * n];
             for (k, &i) in plan.order.iter().enumerate() {
                 if row[i] != 0.0 {
-                    outputs.push((k as u32, row[i]));
+                    self.outputs.push((k as u32, row[i]));
                 }
             }
-            output_start.push(outputs.len() as u32);
-        }
-        SystemTerms {
-            rhs,
-            output_start,
-            outputs,
-            floors,
+            self.output_start.push(self.outputs.len() as u32);
         }
     }
 

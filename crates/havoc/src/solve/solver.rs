@@ -105,6 +105,26 @@ impl Solver {
         }
     }
 
+    /// The solver of another parameter set's equations on the same plan, made in this one's
+    /// allocations (`system` of the equations the plan was made for): as a new solver, its
+    /// fallback count at zero.
+    pub fn renew(&mut self, system: &Evaluated) {
+        self.system.assign_from(system);
+        let plan = &*self.plan;
+        for (mat, out) in [
+            (&self.system.m, &mut self.m),
+            (&self.system.c, &mut self.c),
+            (&self.system.k, &mut self.k),
+        ] {
+            for (value, &(r, c)) in out.iter_mut().zip(&plan.slots) {
+                *value = mat.at(plan.order[r], plan.order[c]);
+            }
+        }
+        self.terms
+            .fill(plan, &self.system, (&self.k, &self.m, &self.c));
+        self.fallbacks = 0;
+    }
+
     /// The shared plan.
     pub fn plan(&self) -> &std::sync::Arc<Plan> {
         &self.plan

@@ -173,8 +173,10 @@ fn solve_grid<'b, R: FrequencyResponse>(
     Ok(values)
 }
 
-/// Per-thread buffers of a campaign.
-struct Scratch {
+/// Per-thread buffers of a campaign, and the response of its last sample (`R`), renewed at
+/// the next.
+struct Scratch<R> {
+    response: Option<R>,
     /// The sample's equations, evaluated in place.
     system: havoc_model::Evaluated,
     /// The tape's buffers.
@@ -188,14 +190,15 @@ struct Scratch {
     redrawn: usize,
 }
 
-impl Scratch {
+impl<R> Scratch<R> {
     fn new(
         system: havoc_model::Evaluated,
         values: usize,
         band_points: usize,
         outputs: usize,
-    ) -> Scratch {
+    ) -> Scratch<R> {
         Scratch {
+            response: None,
             system,
             tape: TapeWork::default(),
             batched: vec![Complex64::new(0.0, 0.0); values],
@@ -359,7 +362,7 @@ fn run_with_pilot<F: Family>(
     };
     // Sample i's row into `sink` (a row of NaN where the model is unstable there, which a
     // tally leaves out): the draws it rejected and whether it was unstable.
-    let sample = |scratch: &mut Scratch, i: usize, sink: Sink<'_>| {
+    let sample = |scratch: &mut Scratch<F::Response>, i: usize, sink: Sink<'_>| {
         let values = draw_valid(varied, base, seed, i, valid, &mut scratch.redrawn)?;
         tape.evaluate_into(&values, &mut scratch.tape, &mut scratch.system);
         if crate::modal::is_unstable(&plan, &scratch.system, &eqs.massless) {
@@ -373,9 +376,15 @@ fn run_with_pilot<F: Family>(
             tick();
             return Ok::<_, MonteCarloError>((std::mem::take(&mut scratch.redrawn), 1usize));
         }
-        let mut s = family.at(&values, &scratch.system);
+        let s = match &mut scratch.response {
+            Some(s) => {
+                family.renew(s, &values, &scratch.system);
+                s
+            }
+            None => scratch.response.insert(family.at(&values, &scratch.system)),
+        };
         let grid = freqs.len() * n_out;
-        let table = solve_grid(&mut s, &omegas, &mut scratch.batched, i)?;
+        let table = solve_grid(s, &omegas, &mut scratch.batched, i)?;
         let sink = match sink {
             Sink::Row(out) => {
                 for (cell, z) in out.iter_mut().zip(table) {
@@ -389,7 +398,7 @@ fn run_with_pilot<F: Family>(
             }
         };
         if let (Some(rf), Some(rw)) = (&rms_freqs, &rms_omegas) {
-            let table = solve_grid(&mut s, rw, &mut scratch.batched, i)?;
+            let table = solve_grid(s, rw, &mut scratch.batched, i)?;
             for (o, cell) in scratch.rms.iter_mut().enumerate() {
                 let band = &mut scratch.band;
                 for (b, row) in band.iter_mut().zip(table.chunks_exact(n_out)) {
