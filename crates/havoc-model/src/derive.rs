@@ -939,6 +939,34 @@ impl Equations {
             .any(|t| self.output_terms[t].output == o && self.term_power(t) < 0)
     }
 
+    /// Every expression of the equations, in one fixed order: M's, C's and K's stored
+    /// entries, kb, cb, kbb, cbb, mbb, each output term's row then its offset, the force row's
+    /// k, c and m, and the drive point's row if any (the order [`crate::tape::EquationsTape`]
+    /// lays its values out in).
+    pub fn expressions(&self) -> impl Iterator<Item = &Expr> {
+        self.m
+            .values()
+            .iter()
+            .chain(self.c.values())
+            .chain(self.k.values())
+            .chain(&self.kb)
+            .chain(&self.cb)
+            .chain([&self.kbb, &self.cbb, &self.mbb])
+            .chain(
+                self.output_terms
+                    .iter()
+                    .flat_map(|t| t.row.iter().chain([&t.offset])),
+            )
+            .chain(
+                self.force
+                    .k
+                    .iter()
+                    .chain(&self.force.c)
+                    .chain(&self.force.m),
+            )
+            .chain(self.drive_point.iter().flatten())
+    }
+
     /// What an evaluation carries of the terms beside their values.
     pub fn term_shape(&self) -> TermShape {
         TermShape {

@@ -211,24 +211,8 @@ pub struct EquationsTape {
 impl EquationsTape {
     /// Compiles every entry of `eqs`.
     pub fn new(eqs: &Equations) -> EquationsTape {
-        let entries = eqs
-            .m
-            .values()
-            .iter()
-            .chain(eqs.c.values())
-            .chain(eqs.k.values())
-            .chain(&eqs.kb)
-            .chain(&eqs.cb)
-            .chain([&eqs.kbb, &eqs.cbb, &eqs.mbb])
-            .chain(
-                eqs.output_terms
-                    .iter()
-                    .flat_map(|t| t.row.iter().chain([&t.offset])),
-            )
-            .chain(eqs.force.k.iter().chain(&eqs.force.c).chain(&eqs.force.m))
-            .chain(eqs.drive_point.iter().flatten());
         EquationsTape {
-            tape: Tape::new(entries),
+            tape: Tape::new(eqs.expressions()),
             patterns: [&eqs.m, &eqs.c, &eqs.k].map(|mat| mat.map(|_| ())),
             n: eqs.n(),
             n_outputs: eqs.outputs.len(),

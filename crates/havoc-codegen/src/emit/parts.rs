@@ -34,24 +34,7 @@ impl Parts {
         let (real, cx, recip) = (&fl.real, &fl.complex, &fl.recip);
         let n = eqs.n();
         // Every expression the module emits draws on these; its calls are bound once.
-        let (names, call_bindings) = Names::new(
-            &eqs.params,
-            eqs.m
-                .values()
-                .iter()
-                .chain(eqs.c.values())
-                .chain(eqs.k.values())
-                .chain(&eqs.kb)
-                .chain(&eqs.cb)
-                .chain([&eqs.kbb, &eqs.cbb, &eqs.mbb])
-                .chain(
-                    eqs.output_terms
-                        .iter()
-                        .flat_map(|t| t.row.iter().chain([&t.offset])),
-                )
-                .chain(eqs.force.k.iter().chain(&eqs.force.c).chain(&eqs.force.m))
-                .chain(eqs.drive_point.iter().flatten()),
-        );
+        let (names, call_bindings) = Names::new(&eqs.params, eqs.expressions());
         let names = &names;
         let plan = Plan::for_equations(eqs);
         let module = param_ident(&model.name);

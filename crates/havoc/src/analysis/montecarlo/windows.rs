@@ -495,22 +495,32 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
+    /// `samples` rows of four columns — continuous values, values with ties, a constant, and
+    /// continuous again — NaN in the rows `unstable` picks.
+    fn test_table(seed: u64, samples: usize, unstable: impl Fn(usize) -> bool) -> Vec<f64> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        (0..samples)
+            .flat_map(|i| {
+                let x: f64 = rng.gen_range(0.0..1.0);
+                let y: f64 = rng.gen_range(0.0..1.0);
+                [x * x, (y * 20.0).round(), 2.5, x.exp()].map(|v| {
+                    if unstable(i) {
+                        f64::NAN
+                    } else {
+                        v
+                    }
+                })
+            })
+            .collect()
+    }
+
     /// Windows placed by a pilot of 400 rows give every column's percentiles of all 20,000
     /// rows exactly (continuous values, values with ties, a constant column, NaN rows), and a
     /// pilot that misplaces them says so instead of answering.
     #[test]
     fn tallied_percentiles_are_the_exact_ones() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let (samples, row) = (20_000, 4);
-        let table: Vec<f64> = (0..samples)
-            .flat_map(|i| {
-                let unstable = i % 97 == 5;
-                let x: f64 = rng.gen_range(0.0..1.0);
-                let y: f64 = rng.gen_range(0.0..1.0);
-                [x * x, (y * 20.0).round(), 2.5, x.exp()]
-                    .map(|v| if unstable { f64::NAN } else { v })
-            })
-            .collect();
+        let table = test_table(11, samples, |i| i % 97 == 5);
         let windows = Windows::from_pilot(&table[..400 * row], row);
         let mut tally = Tally::new(row);
         for values in table.chunks_exact(row) {
@@ -548,22 +558,8 @@ mod tests {
     /// pilot's windows alone keep of a continuous column, and lie within them.
     #[test]
     fn narrowed_windows_give_the_exact_percentiles() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
         let (samples, row) = (20_000, 4);
-        let table: Vec<f64> = (0..samples)
-            .flat_map(|i| {
-                let unstable = i % 89 == 3;
-                let x: f64 = rng.gen_range(0.0..1.0);
-                let y: f64 = rng.gen_range(0.0..1.0);
-                [x * x, (y * 20.0).round(), 2.5, (-x).exp()].map(|v| {
-                    if unstable {
-                        f64::NAN
-                    } else {
-                        v
-                    }
-                })
-            })
-            .collect();
+        let table = test_table(13, samples, |i| i % 89 == 3);
         let first = Windows::from_pilot(&table[..400 * row], row);
         let run = |narrow_at: &[usize]| {
             let mut windows = Windows::from_pilot(&table[..400 * row], row);
