@@ -16,6 +16,9 @@
 //!
 //! `havoc-bench montecarlo [SAMPLES] [interpreted|compiled]` times the Monte Carlo campaign
 //! (100,000 samples unless told) on both back ends, or on the one named.
+//!
+//! `havoc-bench fit` and `havoc-bench calibration` print the fit rows alone (hand8's local
+//! and 32-start fits; the seed calibration).
 
 use std::hint::black_box;
 use std::io::Write;
@@ -284,6 +287,21 @@ fn main() -> ExitCode {
             }
             Err(e) => {
                 eprintln!("havoc-bench calibration: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
+    // The hand8 fit rows alone (one local fit, 32 starts), as `cargo xtask bench` reports them.
+    if args.first().map(String::as_str) == Some("fit") {
+        return match havoc_bench::fit::rows() {
+            Ok(rows) => {
+                for row in rows {
+                    println!("{row}");
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("havoc-bench fit: {e}");
                 ExitCode::FAILURE
             }
         };

@@ -44,17 +44,23 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
     if let Some(list) = &args.at {
         let freqs = parse_list(list, "--at")?;
         let evaluated = sd.evaluate(&l.eqs, &l.values);
+        let omegas: Vec<f64> = freqs
+            .iter()
+            .map(|f| 2.0 * std::f64::consts::PI * f)
+            .collect();
         let mut rows = Vec::with_capacity(freqs.len());
-        for &f in &freqs {
-            let s = evaluated
-                .at(2.0 * std::f64::consts::PI * f)
-                .ok_or_else(|| {
-                    Failure::Error(format!(
-                        "error: singular at {} Hz",
-                        havoc_model::units::format_exact(f)
-                    ))
-                })?;
-            rows.push(s.d_magnitude(obj.output));
+        let mut first_singular = None;
+        evaluated.each_at(&omegas, |i, s| match s {
+            Some(s) if first_singular.is_none() => rows.push(s.d_magnitude(obj.output)),
+            _ => {
+                first_singular.get_or_insert(i);
+            }
+        });
+        if let Some(i) = first_singular {
+            return fail(format!(
+                "singular at {} Hz",
+                havoc_model::units::format_exact(freqs[i])
+            ));
         }
         match args.format {
             TextOrJson::Json => {

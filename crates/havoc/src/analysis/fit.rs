@@ -382,14 +382,26 @@ impl<'a> Problem<'a> {
             .no_derivatives
             .evaluate(self.eqs, &self.values_of(d, p));
         let mut curves = vec![Vec::with_capacity(set.freqs.len()); set.series.len()];
-        for &f in &set.freqs {
-            let omega = 2.0 * std::f64::consts::PI * f;
-            let s = evaluated.at(omega).ok_or_else(|| singular(set, f))?;
-            for (c, series) in curves.iter_mut().zip(&set.series) {
-                c.push(series.quantity.value(&s, omega));
+        let omegas: Vec<f64> = set
+            .freqs
+            .iter()
+            .map(|f| 2.0 * std::f64::consts::PI * f)
+            .collect();
+        let mut first_singular = None;
+        evaluated.each_at(&omegas, |i, s| match s {
+            Some(s) if first_singular.is_none() => {
+                for (c, series) in curves.iter_mut().zip(&set.series) {
+                    c.push(series.quantity.value(&s, omegas[i]));
+                }
             }
+            _ => {
+                first_singular.get_or_insert(i);
+            }
+        });
+        match first_singular {
+            Some(i) => Err(singular(set, set.freqs[i])),
+            None => Ok(curves),
         }
-        Ok(curves)
     }
 
     /// The residuals at the free values `p` (SI), with dr/dℓ if `jacobian`.
@@ -420,15 +432,22 @@ impl<'a> Problem<'a> {
             };
             let evaluated = sd.evaluate(self.eqs, &values);
             let root_w = set.weight.sqrt();
-            let solved: Vec<OutputSensitivity> = set
+            let omegas: Vec<f64> = set
                 .freqs
                 .iter()
-                .map(|&f| {
-                    evaluated
-                        .at(2.0 * std::f64::consts::PI * f)
-                        .ok_or_else(|| singular(set, f))
-                })
-                .collect::<Result<_, _>>()?;
+                .map(|f| 2.0 * std::f64::consts::PI * f)
+                .collect();
+            let mut solved: Vec<OutputSensitivity> = Vec::with_capacity(omegas.len());
+            let mut first_singular = None;
+            evaluated.each_at(&omegas, |i, s| match s {
+                Some(s) if first_singular.is_none() => solved.push(s),
+                _ => {
+                    first_singular.get_or_insert(i);
+                }
+            });
+            if let Some(i) = first_singular {
+                return Err(singular(set, set.freqs[i]));
+            }
             for series in &set.series {
                 for (i, (&f, s)) in set.freqs.iter().zip(&solved).enumerate() {
                     let omega = 2.0 * std::f64::consts::PI * f;

@@ -482,10 +482,20 @@ fn smooth(
             let mut mags = Vec::with_capacity(freqs.len());
             let mut dmags = Vec::with_capacity(freqs.len());
             let evaluated = sd.evaluate(eqs, values);
-            for &f in &freqs {
-                let s = evaluated.at(2.0 * std::f64::consts::PI * f)?;
-                mags.push(s.outputs[objective.output].norm());
-                dmags.push(s.d_magnitude(objective.output));
+            let omegas: Vec<f64> = freqs
+                .iter()
+                .map(|f| 2.0 * std::f64::consts::PI * f)
+                .collect();
+            let mut singular = false;
+            evaluated.each_at(&omegas, |_, s| match s {
+                Some(s) if !singular => {
+                    mags.push(s.outputs[objective.output].norm());
+                    dmags.push(s.d_magnitude(objective.output));
+                }
+                _ => singular = true,
+            });
+            if singular {
+                return None;
             }
             // J = (mean |T|^p)^(1/p), computed on |T|/max so that it cannot overflow.
             let top = mags.iter().copied().fold(0.0, f64::max);

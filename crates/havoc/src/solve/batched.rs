@@ -132,9 +132,8 @@ fn walk<S: Simd, const W: usize>(simd: S, pass: Pass<'_>) {
 }
 
 /// The outputs at one block of frequencies into `out` (`redo` set for the lanes the scalar
-/// path must solve); the same arithmetic as the scalar solver, in the program's order:
-/// column by column, Z's entries are set where the column's updates first need them, the
-/// column is factored and its forward substitution done, then one backward pass.
+/// path must solve); the same arithmetic as the scalar solver ([`factor_and_solve`], then
+/// each output's combination of the DOFs).
 #[inline(always)]
 fn solve_block<S: Simd, const W: usize>(
     simd: S,
@@ -144,17 +143,107 @@ fn solve_block<S: Simd, const W: usize>(
     out: &mut [Complex64],
     redo: &mut [bool],
 ) {
-    let (program, terms) = (s.program(), s.terms());
-    // Whether y_k is scaled by 1/d_k (false: it is exactly 0 after the forward sweep).
-    let scaled = &s.plan().substitution.scaled;
-    let n = s.n();
-    let (zk, zm, zc) = s.slot_values();
+    let terms = s.terms();
     let Scratch {
         a,
         floors,
         y,
         outputs,
     } = scratch;
+    let mut ok = factor_and_solve(simd, s, a, floors, y, w);
+    let infinity = ln::splat(simd, f64::INFINITY);
+    let n_out = outputs.len();
+    let sys = s.system();
+    for value in outputs.iter_mut() {
+        *value = [CLanes::zero(simd); W];
+    }
+    // Each output term's row·x + offset, added to its output times (iω)^power.
+    for (t, &o) in sys.term_output.iter().enumerate() {
+        // The first coefficient's product (a unit one copies), then the rest added: the values
+        // of adding them all to zero, up to the sign of a zero.
+        let (mut value, rest) = match terms.term(t) {
+            [] => ([CLanes::zero(simd); W], &[][..]),
+            [(k, coefficient), rest @ ..] => {
+                let yk = y[*k as usize];
+                let mut value = yk;
+                if *coefficient != 1.0 {
+                    for r in 0..W {
+                        value[r] = CLanes::scaled(simd, &yk[r], *coefficient);
+                    }
+                }
+                (value, rest)
+            }
+        };
+        for &(k, coefficient) in rest {
+            let yk = y[k as usize];
+            for r in 0..W {
+                value[r].add_scaled(simd, &yk[r], coefficient);
+            }
+        }
+        // The offset of a motion relative to the input, last as in the scalar solve.
+        let offset = sys.term_offsets[t];
+        if offset != 0.0 {
+            for v in value.iter_mut() {
+                v.add_real(simd, offset);
+            }
+        }
+        let power = sys.term_power[t];
+        let target = &mut outputs[o];
+        for r in 0..W {
+            target[r].add_jw_power(simd, &value[r], w[r], power);
+        }
+    }
+    // An output that is not finite (or whose |·|² overflows) sends its lane to the scalar
+    // path, which solves it again and reports.
+    for value in outputs.iter() {
+        for r in 0..W {
+            ok[r] = simd.and_m64s(
+                ok[r],
+                simd.less_than_f64s(value[r].norm_sqr(simd), infinity),
+            );
+        }
+    }
+    let lanes = S::F64_LANES;
+    let frequencies = redo.len();
+    for r in 0..W {
+        let from = r * lanes;
+        if from >= frequencies {
+            break;
+        }
+        let count = lanes.min(frequencies - from);
+        for (o, value) in outputs.iter().enumerate() {
+            let pair = value[r].interleaved(simd);
+            for l in 0..count {
+                out[(from + l) * n_out + o] = ln::complex_lane::<S>(&pair, l);
+            }
+        }
+        let all = ln::all_lanes(simd, ok[r]);
+        for (l, again) in redo[from..from + count].iter_mut().enumerate() {
+            *again = !(all || ln::lane_ok(simd, ok[r], l));
+        }
+    }
+}
+
+/// Z(ω) factored in place in `a` at one block of frequencies `w` and the model's right-hand
+/// side solved into `y` (in the plan's order), in the program's order: column by column, Z's
+/// entries are set where the column's updates first need them, the column is factored and
+/// its forward substitution done, then one backward pass. The lanes whose pivot fails the
+/// scalar solver's test, or with a DOF that is not finite, are cleared in the mask returned.
+/// Each column's pivot stays in its diagonal slot, each multiplier in its slot below it.
+#[inline(always)]
+pub(super) fn factor_and_solve<S: Simd, const W: usize>(
+    simd: S,
+    s: &Solver,
+    a: &mut [[CLanes<S>; W]],
+    floors: &mut [[S::f64s; W]],
+    y: &mut [[CLanes<S>; W]],
+    w: [S::f64s; W],
+) -> [S::m64s; W] {
+    let (program, terms) = (s.program(), s.terms());
+    // Whether y_k is scaled by 1/d_k (false: it is exactly 0 after the forward sweep).
+    let scaled = &s.plan().substitution.scaled;
+    let n = s.n();
+    let (zk, zm, zc) = s.slot_values();
     // No closures here: they would not inherit the instruction set `simd` was compiled for.
     let mut w2 = w;
     for r in 0..W {
@@ -251,74 +340,5 @@ fn solve_block<S: Simd, const W: usize>(
             ok[r] = simd.and_m64s(ok[r], simd.less_than_f64s(yk[r].norm_sqr(simd), infinity));
         }
     }
-    let n_out = outputs.len();
-    let sys = s.system();
-    for value in outputs.iter_mut() {
-        *value = [CLanes::zero(simd); W];
-    }
-    // Each output term's row·x + offset, added to its output times (iω)^power.
-    for (t, &o) in sys.term_output.iter().enumerate() {
-        // The first coefficient's product (a unit one copies), then the rest added: the values
-        // of adding them all to zero, up to the sign of a zero.
-        let (mut value, rest) = match terms.term(t) {
-            [] => ([CLanes::zero(simd); W], &[][..]),
-            [(k, coefficient), rest @ ..] => {
-                let yk = y[*k as usize];
-                let mut value = yk;
-                if *coefficient != 1.0 {
-                    for r in 0..W {
-                        value[r] = CLanes::scaled(simd, &yk[r], *coefficient);
-                    }
-                }
-                (value, rest)
-            }
-        };
-        for &(k, coefficient) in rest {
-            let yk = y[k as usize];
-            for r in 0..W {
-                value[r].add_scaled(simd, &yk[r], coefficient);
-            }
-        }
-        // The offset of a motion relative to the input, last as in the scalar solve.
-        let offset = sys.term_offsets[t];
-        if offset != 0.0 {
-            for v in value.iter_mut() {
-                v.add_real(simd, offset);
-            }
-        }
-        let power = sys.term_power[t];
-        let target = &mut outputs[o];
-        for r in 0..W {
-            target[r].add_jw_power(simd, &value[r], w[r], power);
-        }
-    }
-    // An output that is not finite (or whose |·|² overflows) sends its lane to the scalar
-    // path, which solves it again and reports.
-    for value in outputs.iter() {
-        for r in 0..W {
-            ok[r] = simd.and_m64s(
-                ok[r],
-                simd.less_than_f64s(value[r].norm_sqr(simd), infinity),
-            );
-        }
-    }
-    let lanes = S::F64_LANES;
-    let frequencies = redo.len();
-    for r in 0..W {
-        let from = r * lanes;
-        if from >= frequencies {
-            break;
-        }
-        let count = lanes.min(frequencies - from);
-        for (o, value) in outputs.iter().enumerate() {
-            let pair = value[r].interleaved(simd);
-            for l in 0..count {
-                out[(from + l) * n_out + o] = ln::complex_lane::<S>(&pair, l);
-            }
-        }
-        let all = ln::all_lanes(simd, ok[r]);
-        for (l, again) in redo[from..from + count].iter_mut().enumerate() {
-            *again = !(all || ln::lane_ok(simd, ok[r], l));
-        }
-    }
+    ok
 }
