@@ -246,9 +246,9 @@ impl EvaluatedDerivatives {
     pub fn each_at(&self, omegas: &[f64], mut visit: impl FnMut(usize, Option<OutputSensitivity>)) {
         let n = self.num.n;
         let per_frequency = (1 + self.derived.len()) * n;
-        // Frequencies per pass, so that their solutions take about 1 MB (at least two
-        // registers of frequencies).
-        let chunk = ((1 << 16) / per_frequency.max(1)).clamp(16, 4096);
+        // Frequencies per pass, so that their solutions take about 1 MB (or one frequency's,
+        // which is what its sensitivity holds anyway).
+        let chunk = ((1 << 16) / per_frequency.max(1)).clamp(1, 4096);
         let mut values = Vec::new();
         let mut redo = Vec::new();
         for (c, part) in omegas.chunks(chunk).enumerate() {
