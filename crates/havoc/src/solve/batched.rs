@@ -80,7 +80,6 @@ const WIDE_MAX_BYTES: usize = 512 * 1024;
 /// A block's values: allocated once per pass, `W` registers per entry.
 struct Scratch<S: Simd, const W: usize> {
     a: Vec<[CLanes<S>; W]>,
-    floors: Vec<[S::f64s; W]>,
     y: Vec<[CLanes<S>; W]>,
     outputs: Vec<[CLanes<S>; W]>,
 }
@@ -106,7 +105,6 @@ fn walk<S: Simd, const W: usize>(simd: S, pass: Pass<'_>) {
     let zero = [CLanes::zero(simd); W];
     let mut scratch = Scratch::<S, W> {
         a: vec![zero; slots],
-        floors: vec![[ln::splat(simd, 0.0); W]; n],
         y: vec![zero; n],
         outputs: vec![zero; pass.n_out],
     };
@@ -144,13 +142,8 @@ fn solve_block<S: Simd, const W: usize>(
     redo: &mut [bool],
 ) {
     let terms = s.terms();
-    let Scratch {
-        a,
-        floors,
-        y,
-        outputs,
-    } = scratch;
-    let mut ok = factor_and_solve(simd, s, a, floors, y, w);
+    let Scratch { a, y, outputs } = scratch;
+    let mut ok = factor_and_solve(simd, s, a, y, w);
     let infinity = ln::splat(simd, f64::INFINITY);
     let n_out = outputs.len();
     let sys = s.system();
@@ -235,7 +228,6 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
     simd: S,
     s: &Solver,
     a: &mut [[CLanes<S>; W]],
-    floors: &mut [[S::f64s; W]],
     y: &mut [[CLanes<S>; W]],
     w: [S::f64s; W],
 ) -> [S::m64s; W] {
@@ -253,9 +245,7 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
     let mut ok = [ln::all_ok(simd); W];
     let mut ready = 0;
     for k in 0..n {
-        // Z(ω) on the columns this one's updates reach, each column's squared scale before
-        // elimination for the pivot test (as the scalar factorisation), and the right-hand
-        // side there.
+        // Z(ω) on the columns this one's updates reach, and the right-hand side there.
         let reach = program.ready_before[k] as usize;
         while ready < reach {
             let slots = starts[ready] as usize..starts[ready + 1] as usize;
@@ -272,9 +262,7 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
                 }
             }
             let (kb, cb) = terms.rhs[ready];
-            let [fa, fb, fc] = terms.floors[ready];
             for r in 0..W {
-                floors[ready][r] = ln::quadratic(simd, fa, fb, fc, w2[r]);
                 y[ready][r] = CLanes::new(ln::splat(simd, kb), ln::scale(simd, w[r], cb));
             }
             ready += 1;
@@ -282,10 +270,13 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
         let diag = starts[k] as usize;
         let end = starts[k + 1] as usize;
         let pivot = a[diag];
-        let floor = floors[k];
+        // The column's pivot floor at these frequencies, formed where it is tested (an array
+        // of them would be one more stream through memory for a large model).
+        let [fa, fb, fc] = terms.floors[k];
         let mut recip = pivot;
         for r in 0..W {
-            recip[r] = pivot[r].recip_checked(simd, floor[r], &mut ok[r]);
+            let floor = ln::quadratic(simd, fa, fb, fc, w2[r]);
+            recip[r] = pivot[r].recip_checked(simd, floor, &mut ok[r]);
         }
         // The updates use the unscaled column. Rows are taken last first: row a's updates read
         // the unscaled entries of rows b ≤ a only, so each row's entry can be scaled (to l_a,

@@ -99,7 +99,6 @@ impl WithSimd for DerivedPass<'_> {
         let steps = &plan.general_substitution;
         let zero = CLanes::zero(simd);
         let mut a = vec![[zero]; plan.slots.len()];
-        let mut floors = vec![[ln::splat(simd, 0.0)]; n];
         let mut x = vec![[zero]; n];
         let mut b = vec![zero; n];
         let mut recips = vec![zero; n];
@@ -115,7 +114,7 @@ impl WithSimd for DerivedPass<'_> {
             let count = w.len();
             let w = ln::padded(simd, w);
             let w2 = ln::mul(simd, w, w);
-            let [mut ok] = factor_and_solve::<S, 1>(simd, s, &mut a, &mut floors, &mut x, [w]);
+            let [mut ok] = factor_and_solve::<S, 1>(simd, s, &mut a, &mut x, [w]);
             // The pivots' reciprocals, as the factorisation formed them (its test is done).
             let mut tested = ln::all_ok(simd);
             for (recip, &d) in recips.iter_mut().zip(&plan.diag) {
