@@ -52,7 +52,6 @@ pub struct Solver {
     work: Vec<Complex64>,
     rhs: Vec<Complex64>,
     dofs: Vec<Complex64>,
-    scale_sq: Vec<f64>,
     n_outputs: usize,
     /// Pivots that failed the safety check since construction (dense fallbacks).
     pub fallbacks: usize,
@@ -98,7 +97,6 @@ impl Solver {
             work: vec![Complex64::new(0.0, 0.0); slots],
             rhs: vec![Complex64::new(0.0, 0.0); n],
             dofs: vec![Complex64::new(0.0, 0.0); n],
-            scale_sq: vec![0.0; n],
             plan,
             n_outputs,
             fallbacks: 0,
@@ -161,49 +159,63 @@ impl Solver {
     }
 
     /// Factors Z(ω) = L D Lᵀ in place along the plan; false if a pivot was
-    /// not safe (the caller then solves densely).
+    /// not safe (the caller then solves densely). The steps are the batched walk's flat
+    /// program (32-bit indices in the order they are read), the arithmetic the scalar one.
     fn factor(&mut self, omega: f64) -> bool {
         let n = self.n();
-        let plan = &*self.plan;
         let w2 = omega * omega;
         for (s, a) in self.work.iter_mut().enumerate() {
             *a = Complex64::new(self.k[s] - w2 * self.m[s], omega * self.c[s]);
         }
-        // Each column's scale before elimination, for the pivot test the
-        // generated code uses too.
+        let program = &*self.program;
+        let starts = &program.column_start;
         for k in 0..n {
-            self.scale_sq[k] = plan.columns[k]
-                .iter()
-                .map(|&(_, s)| self.work[s].norm_sqr())
-                .sum::<f64>()
-                + self.work[plan.diag[k]].norm_sqr();
-        }
-        for k in 0..n {
-            let d = self.work[plan.diag[k]];
-            if !havoc_core::pivot_ok(d, self.scale_sq[k]) {
+            let (diag, end) = (starts[k] as usize, starts[k + 1] as usize);
+            let d = self.work[diag];
+            if !self.pivot_safe(k, d, omega) {
                 return false;
             }
             let inv = d.inv();
-            // Updates use the unscaled column; scale it afterwards.
-            for (ik, row_updates) in &plan.updates[k] {
-                let l = self.work[*ik] * inv;
-                for &(ij, jk) in row_updates {
-                    let t = self.work[jk];
-                    self.work[ij] -= l * t;
+            // Rows last first: row a's updates read the unscaled entries of rows b ≤ a only,
+            // so each row's entry is scaled (to its multiplier) once its own updates are done.
+            let targets = &program.targets
+                [program.target_start[k] as usize..program.target_start[k + 1] as usize];
+            for row in (0..end - diag - 1).rev() {
+                let l = self.work[diag + 1 + row] * inv;
+                let first = row * (row + 1) / 2;
+                for (b, &target) in targets[first..first + row + 1].iter().enumerate() {
+                    let t = self.work[diag + 1 + b];
+                    self.work[target as usize] -= l * t;
                 }
-            }
-            for &(_, s) in &plan.columns[k] {
-                self.work[s] *= inv;
+                self.work[diag + 1 + row] = l;
             }
         }
         true
+    }
+
+    /// Whether column k's pivot `d` passes [`havoc_core::pivot_ok`] against the column's
+    /// scale before elimination, Σ |Z(ω)ᵢₖ|². The floor prepared per parameter set (an upper
+    /// bound of that scale, see [`SystemTerms::floors`]) decides when the pivot clears it;
+    /// only a pivot below it is tested against the exact scale, so the decision is the exact
+    /// test's without summing every column at every frequency.
+    #[inline]
+    fn pivot_safe(&self, k: usize, d: Complex64, omega: f64) -> bool {
+        let w2 = omega * omega;
+        let [fa, fb, fc] = self.terms.floors[k];
+        if havoc_core::pivot_norm_above(d.norm_sqr(), fa + w2 * (fb + w2 * fc)) {
+            return true;
+        }
+        let starts = &self.program.column_start;
+        let scale_sq: f64 = (starts[k] as usize..starts[k + 1] as usize)
+            .map(|s| Complex64::new(self.k[s] - w2 * self.m[s], omega * self.c[s]).norm_sqr())
+            .sum();
+        havoc_core::pivot_ok(d, scale_sq)
     }
 
     /// Solves with the current factors, in place on a vector in the plan's order, along a
     /// [`Substitution`]: the plan's own for the model's right-hand side (its structural zeros
     /// stay zero and are not touched), [`Plan::general_substitution`](havoc_model::plan::Plan::general_substitution) for any other.
     fn substitute(&self, steps: &Substitution, y: &mut [Complex64]) {
-        let plan = &*self.plan;
         // Forward: L y = b; diagonal; backward: Lᵀ z = y.
         for (k, forward) in steps.forward.iter().enumerate() {
             let yk = y[k];
@@ -211,7 +223,7 @@ impl Solver {
                 y[i] -= self.work[s] * yk;
             }
         }
-        for ((yk, &d), &scaled) in y.iter_mut().zip(&plan.diag).zip(&steps.scaled) {
+        for ((yk, &d), &scaled) in y.iter_mut().zip(&self.plan.diag).zip(&steps.scaled) {
             if scaled {
                 *yk /= self.work[d];
             }
@@ -219,6 +231,30 @@ impl Solver {
         for &(k, i, s) in &steps.backward {
             let t = self.work[s] * y[i];
             y[k] -= t;
+        }
+    }
+
+    /// [`Solver::substitute`] along the plan's own substitution (the model's right-hand side),
+    /// read from the flat program: the same steps in the same order.
+    fn substitute_model_rhs(&self, y: &mut [Complex64]) {
+        let program = &*self.program;
+        let scaled = &self.plan.substitution.scaled;
+        for k in 0..y.len() {
+            let yk = y[k];
+            for &[i, s] in &program.forward
+                [program.forward_start[k] as usize..program.forward_start[k + 1] as usize]
+            {
+                y[i as usize] -= self.work[s as usize] * yk;
+            }
+        }
+        for ((yk, &d), &scaled) in y.iter_mut().zip(&program.column_start).zip(scaled) {
+            if scaled {
+                *yk /= self.work[d as usize];
+            }
+        }
+        for &[k, i, s] in &program.backward {
+            let t = self.work[s as usize] * y[i as usize];
+            y[k as usize] -= t;
         }
     }
 
@@ -237,7 +273,7 @@ impl Solver {
         for (yk, &i) in y.iter_mut().zip(&self.plan.order) {
             *yk = Complex64::new(self.system.kb[i], omega * self.system.cb[i]);
         }
-        self.substitute(&self.plan.substitution, &mut y);
+        self.substitute_model_rhs(&mut y);
         for k in 0..n {
             x[self.plan.order[k]] = y[k];
         }
