@@ -27,6 +27,8 @@ pub struct SymbolicDerivatives {
     /// The elimination plan every evaluation solves with (Z's pattern does not change with
     /// the values).
     plan: std::sync::Arc<havoc_model::plan::Plan>,
+    /// The plan laid out for the batched walk, shared by every evaluation's solver.
+    program: std::sync::Arc<crate::solve::program::Program>,
 }
 
 struct Derived {
@@ -71,10 +73,12 @@ impl SymbolicDerivatives {
                     .collect(),
             })
             .collect();
+        let plan = havoc_model::plan::Plan::for_equations(eqs);
         SymbolicDerivatives {
             params: params.to_vec(),
             per_param,
-            plan: std::sync::Arc::new(havoc_model::plan::Plan::for_equations(eqs)),
+            program: std::sync::Arc::new(crate::solve::program::Program::new(&plan)),
+            plan: std::sync::Arc::new(plan),
         }
     }
 
@@ -205,7 +209,12 @@ impl SymbolicDerivatives {
             } else {
                 Backend::Sparse
             },
-            solver: crate::Solver::with_plan(num.clone(), self.plan.clone(), eqs.outputs.len()),
+            solver: crate::Solver::with_program(
+                num.clone(),
+                self.plan.clone(),
+                self.program.clone(),
+                eqs.outputs.len(),
+            ),
             derived,
             num,
             n_outputs: eqs.outputs.len(),

@@ -7,6 +7,6 @@
 pub(crate) mod batched;
 pub(crate) mod derived;
 pub mod family;
-mod program;
+pub(crate) mod program;
 pub mod solver;
 pub mod sweep;
