@@ -268,42 +268,50 @@ impl Model {
     }
 }
 
-/// Solves every column at every frequency, as `havoc sweep` does (outputs by the batched
-/// solve, DOFs and the input force by the scalar one).
+/// Solves every column at every frequency, as `havoc sweep` does (outputs, and the DOFs
+/// where a column needs them, by the batched solves; the input force from the DOFs).
 fn sweep_columns(
     mut solver: Solver,
     freqs: &[f64],
     cols: &[(String, Column)],
 ) -> Result<Vec<Vec<Complex64>>, String> {
     let n_out = solver.n_outputs();
+    let n = solver.n();
+    let needs_dofs = cols.iter().any(|c| !matches!(c.1, Column::Output(_)));
     let mut table = vec![Vec::with_capacity(freqs.len()); cols.len()];
     let mut outputs = Vec::new();
+    let mut dofs = Vec::new();
     let tau = 2.0 * std::f64::consts::PI;
     for chunk in freqs.chunks(CHUNK) {
         let omegas: Vec<f64> = chunk.iter().map(|f| tau * f).collect();
         outputs.resize(chunk.len() * n_out, Complex64::new(0.0, 0.0));
+        dofs.resize(
+            if needs_dofs { chunk.len() * n } else { 0 },
+            Complex64::new(0.0, 0.0),
+        );
+        let mut solved = Ok(());
         if cols.iter().any(|c| matches!(c.1, Column::Output(_))) {
-            if let Err(e) = solver.outputs_batched(&omegas, &mut outputs) {
-                for &f in chunk {
-                    solver.response(tau * f).map_err(|e| {
-                        format!("at {} Hz: {e}", havoc_model::units::format_exact(f))
-                    })?;
-                }
-                return Err(e.to_string());
+            solved = solver.outputs_batched(&omegas, &mut outputs);
+        }
+        if needs_dofs && solved.is_ok() {
+            solved = solver.dofs_batched(&omegas, &mut dofs);
+        }
+        if let Err(e) = solved {
+            for &f in chunk {
+                solver
+                    .response(tau * f)
+                    .map_err(|e| format!("at {} Hz: {e}", havoc_model::units::format_exact(f)))?;
             }
+            return Err(e.to_string());
         }
         for (k, &f) in chunk.iter().enumerate() {
             let omega = omegas[k];
-            let mut scalar = None;
+            let x = if needs_dofs {
+                &dofs[k * n..(k + 1) * n]
+            } else {
+                &[][..]
+            };
             for (c, (_, col)) in cols.iter().enumerate() {
-                let mut solved = || -> Result<havoc::solver::Response, String> {
-                    if scalar.is_none() {
-                        scalar = Some(solver.response(omega).map_err(|e| {
-                            format!("at {} Hz: {e}", havoc_model::units::format_exact(f))
-                        })?);
-                    }
-                    Ok(scalar.clone().expect("solved above"))
-                };
                 let v = match col {
                     Column::Output(i) => outputs[k * n_out + i],
                     // The limits at 0 Hz where the model is free along the input, as the CLI.
@@ -317,9 +325,13 @@ fn sweep_columns(
                             None => Complex64::new(f64::NAN, f64::NAN),
                         }
                     }
-                    Column::Dof(d) => solved()?.dofs[*d],
-                    Column::Impedance => solved()?.impedance(omega),
-                    Column::ApparentMass => solved()?.apparent_mass(omega),
+                    Column::Dof(d) => x[*d],
+                    Column::Impedance => {
+                        havoc::solver::impedance(solver.input_force_of(omega, x), omega)
+                    }
+                    Column::ApparentMass => {
+                        havoc::solver::apparent_mass(solver.input_force_of(omega, x), omega)
+                    }
                 };
                 table[c].push(v);
             }

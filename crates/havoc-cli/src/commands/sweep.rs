@@ -109,27 +109,6 @@ fn columns(
     Ok(cols)
 }
 
-/// The scalar response at `f` Hz (DOFs and the input force), solved once
-/// per frequency for the columns that need it.
-fn solved<'a>(
-    slot: &'a mut Option<havoc::Response>,
-    solver: &mut Solver,
-    f: f64,
-) -> Result<&'a havoc::Response, Failure> {
-    let response = match slot.take() {
-        Some(r) => r,
-        None => solver
-            .response(2.0 * std::f64::consts::PI * f)
-            .map_err(|e| {
-                Failure::Error(format!(
-                    "error: at {} Hz: {e}",
-                    havoc_model::units::format_exact(f)
-                ))
-            })?,
-    };
-    Ok(slot.insert(response))
-}
-
 fn phase_deg(z: Complex64) -> f64 {
     z.arg().to_degrees()
 }
@@ -141,9 +120,8 @@ const CHUNK: usize = 4096;
 /// than 8 digits to the difference that forms it.
 const RELATIVE_DIGITS_WARNING: f64 = 1e-8;
 
-/// The sweep's values chunk by chunk: the outputs by the batched solve (as every other grid
-/// of havoc's), DOF columns and the input force for impedance and apparent mass by the scalar
-/// one.
+/// The sweep's values chunk by chunk: the outputs, and the DOFs where a column needs them (a
+/// DOF's motion, the input force of impedance and apparent mass), by the batched solves.
 struct Sweeper<'a> {
     solver: Solver,
     grid: &'a Grid,
@@ -151,6 +129,8 @@ struct Sweeper<'a> {
     freqs: Vec<f64>,
     omegas: Vec<f64>,
     outputs: Vec<Complex64>,
+    /// The chunk's DOFs, frequency-major, where a column needs them.
+    dofs: Vec<Complex64>,
     /// The chunk's values, frequency-major: `values[i * cols + c]`.
     values: Vec<Complex64>,
     /// `--noise` and `--seed`.
@@ -179,7 +159,23 @@ impl Sweeper<'_> {
                 *w = 1.0;
             }
         }
-        if let Err(e) = self.solver.outputs_batched(&self.omegas, &mut self.outputs) {
+        let n = self.solver.n();
+        let needs_dofs = self
+            .cols
+            .iter()
+            .any(|(_, c)| !matches!(c, Column::Output(_)));
+        self.dofs.resize(
+            if needs_dofs { self.freqs.len() * n } else { 0 },
+            Complex64::new(0.0, 0.0),
+        );
+        let solved = self
+            .solver
+            .outputs_batched(&self.omegas, &mut self.outputs)
+            .and_then(|()| match needs_dofs {
+                true => self.solver.dofs_batched(&self.omegas, &mut self.dofs),
+                false => Ok(()),
+            });
+        if let Err(e) = solved {
             // Name the first failing frequency as the user wrote it.
             for &f in &self.freqs {
                 self.solver
@@ -196,7 +192,10 @@ impl Sweeper<'_> {
         self.values.clear();
         for (k, &f) in self.freqs.iter().enumerate() {
             let omega = self.omegas[k];
-            let mut scalar = None;
+            let dofs = match needs_dofs {
+                true => &self.dofs[k * n..(k + 1) * n],
+                false => &[][..],
+            };
             for (_, c) in self.cols {
                 let v = match c {
                     _ if self.no_static && f == 0.0 => Complex64::new(f64::NAN, f64::NAN),
@@ -215,10 +214,12 @@ impl Sweeper<'_> {
                             None => Complex64::new(f64::NAN, f64::NAN),
                         }
                     }
-                    Column::Dof(d) => solved(&mut scalar, &mut self.solver, f)?.dofs[*d],
-                    Column::Impedance => solved(&mut scalar, &mut self.solver, f)?.impedance(omega),
+                    Column::Dof(d) => dofs[*d],
+                    Column::Impedance => {
+                        havoc::solver::impedance(self.solver.input_force_of(omega, dofs), omega)
+                    }
                     Column::ApparentMass => {
-                        solved(&mut scalar, &mut self.solver, f)?.apparent_mass(omega)
+                        havoc::solver::apparent_mass(self.solver.input_force_of(omega, dofs), omega)
                     }
                 };
                 self.values.push(v);
@@ -337,6 +338,7 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         freqs: Vec::with_capacity(CHUNK),
         omegas: Vec::with_capacity(CHUNK),
         outputs: Vec::new(),
+        dofs: Vec::new(),
         values: Vec::new(),
         noise: args.noise.map(|sd| (sd, args.seed)),
         no_static: false,

@@ -1,4 +1,4 @@
-//! The sensitivities' solves over SIMD lanes of frequencies: at each frequency Z(ω) is
+//! The DOFs' and the sensitivities' solves over SIMD lanes of frequencies: at each frequency Z(ω) is
 //! factored once ([`factor_and_solve`], the batched interpreter's walk), the model's
 //! right-hand side solved, and then right-hand sides formed from that solution — a
 //! parameter's db/dp − dZ/dp x — solved on the same factor. A lane whose pivot fails the
@@ -11,7 +11,7 @@ use havoc_model::plan::Plan;
 use num_complex::Complex64;
 
 use super::batched::factor_and_solve;
-use crate::solver::Solver;
+use crate::solver::{SolveError, Solver};
 
 /// A right-hand side made from each frequency's solution x: b(ω) = kb + iω cb − D(ω) x, with
 /// D(ω) = DK − ω² DM + iω DC sparse (for a parameter p, db/dp and dZ/dp: Z dx/dp = b).
@@ -79,6 +79,42 @@ impl Solver {
     }
 }
 
+impl Solver {
+    /// Every DOF's motion at every ω of `omegas` (rad/s) into `dofs`, frequency-major
+    /// (`dofs[i * n + j]`, length `omegas.len() * n`): the values of [`Solver::solve_dofs`] to
+    /// rounding, batched. A frequency whose pivots fail the batched test is solved by
+    /// [`Solver::solve_dofs`]; the first frequency that cannot be solved is the error.
+    ///
+    /// # Panics
+    /// If `dofs` does not hold one row of DOFs per frequency.
+    pub fn dofs_batched(
+        &mut self,
+        omegas: &[f64],
+        dofs: &mut [Complex64],
+    ) -> Result<(), SolveError> {
+        let n = self.n();
+        assert_eq!(
+            dofs.len(),
+            omegas.len() * n,
+            "one row of DOFs per frequency"
+        );
+        if let Some(&w) = omegas.iter().find(|w| !w.is_finite()) {
+            return Err(SolveError::NotFinite {
+                freq_hz: w / (2.0 * std::f64::consts::PI),
+            });
+        }
+        if n == 0 || omegas.is_empty() {
+            return Ok(());
+        }
+        let mut redo = vec![false; omegas.len()];
+        self.solve_derived_batched(omegas, &[], dofs, &mut redo);
+        for (i, _) in redo.iter().enumerate().filter(|(_, r)| **r) {
+            self.solve_dofs(omegas[i], &mut dofs[i * n..(i + 1) * n])?;
+        }
+        Ok(())
+    }
+}
+
 /// One pass over the frequencies on one instruction set.
 struct DerivedPass<'a> {
     solver: &'a Solver,
@@ -116,9 +152,11 @@ impl WithSimd for DerivedPass<'_> {
             let w2 = ln::mul(simd, w, w);
             let [mut ok] = factor_and_solve::<S, 1>(simd, s, &mut a, &mut x, [w]);
             // The pivots' reciprocals, as the factorisation formed them (its test is done).
-            let mut tested = ln::all_ok(simd);
-            for (recip, &d) in recips.iter_mut().zip(&plan.diag) {
-                *recip = a[d][0].recip_checked(simd, ln::splat(simd, 0.0), &mut tested);
+            if !self.derived.is_empty() {
+                let mut tested = ln::all_ok(simd);
+                for (recip, &d) in recips.iter_mut().zip(&plan.diag) {
+                    *recip = a[d][0].recip_checked(simd, ln::splat(simd, 0.0), &mut tested);
+                }
             }
             write_lanes(x.iter().map(|v| v[0]), plan, out, 0, count);
             for (p, d) in self.derived.iter().enumerate() {
@@ -171,6 +209,65 @@ fn write_lanes<S: Simd>(
     for (value, &i) in v.zip(&plan.order) {
         for l in 0..count {
             out[l * per_frequency + offset + i] = value.lane(l);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn solver(path: &str, posture: Option<(&str, f64)>) -> Solver {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let model = havoc_model::load_model(&root.join(path), None)
+            .1
+            .expect("the model loads");
+        let eqs = havoc_model::derive(&model);
+        let mut values = model.defaults();
+        if let Some((name, value)) = posture {
+            values[model.param_index(name).unwrap()] = value;
+        }
+        Solver::new(&eqs, &values)
+    }
+
+    /// The batched DOFs are the scalar solve's (the plan's walk per frequency, or its pivoting
+    /// fallback) to rounding, at a count of frequencies that leaves a partial batch and 0 Hz;
+    /// at the zero_pivot fixture's exactly zero pivot (ω = 1 rad/s) the frequency is the
+    /// pivoting path's exactly; a frequency that is not finite is an error.
+    #[test]
+    fn the_batched_dofs_are_the_scalar_ones() {
+        for (path, posture) in [
+            (
+                "models/hand8_isolator_dva.havoc",
+                Some(("beta", 135f64.to_radians())),
+            ),
+            ("tests/fixtures/every_output.havoc", None),
+            ("tests/fixtures/zero_pivot.havoc", None),
+        ] {
+            let mut s = solver(path, posture);
+            let n = s.n();
+            let mut omegas: Vec<f64> = (0..101)
+                .map(|i| 2.0 * std::f64::consts::PI * 500f64.powf(i as f64 / 100.0))
+                .collect();
+            omegas.insert(3, 1.0);
+            omegas.push(0.0);
+            let mut batched = vec![Complex64::new(0.0, 0.0); omegas.len() * n];
+            s.dofs_batched(&omegas, &mut batched).expect("regular");
+            let mut one = vec![Complex64::new(0.0, 0.0); n];
+            for (i, &w) in omegas.iter().enumerate() {
+                s.solve_dofs(w, &mut one).expect("regular");
+                let row = &batched[i * n..(i + 1) * n];
+                let scale = one.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                for (a, b) in row.iter().zip(&one) {
+                    assert!((a - b).norm() <= 1e-12 * scale, "{path} at {w} rad/s");
+                }
+                if path.contains("zero_pivot") && w == 1.0 {
+                    assert_eq!(row, &one[..], "the pivoting path's values");
+                }
+            }
+            let error =
+                s.dofs_batched(&[1.0, f64::NAN], &mut vec![Complex64::new(0.0, 0.0); 2 * n]);
+            assert!(matches!(error, Err(SolveError::NotFinite { .. })), "{path}");
         }
     }
 }

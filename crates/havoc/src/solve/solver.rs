@@ -26,13 +26,24 @@ pub struct Response {
 impl Response {
     /// Driving-point mechanical impedance F/V at the input (N·s/m).
     pub fn impedance(&self, omega: f64) -> Complex64 {
-        self.input_force / Complex64::new(0.0, omega)
+        impedance(self.input_force, omega)
     }
 
     /// Apparent mass F/A at the input (kg).
     pub fn apparent_mass(&self, omega: f64) -> Complex64 {
-        self.input_force / Complex64::new(-omega * omega, 0.0)
+        apparent_mass(self.input_force, omega)
     }
+}
+
+/// Driving-point mechanical impedance F/V (N·s/m) from the input's force per unit input
+/// displacement at ω (rad/s).
+pub fn impedance(input_force: Complex64, omega: f64) -> Complex64 {
+    input_force / Complex64::new(0.0, omega)
+}
+
+/// Apparent mass F/A (kg) from the input's force per unit input displacement at ω (rad/s).
+pub fn apparent_mass(input_force: Complex64, omega: f64) -> Complex64 {
+    input_force / Complex64::new(-omega * omega, 0.0)
 }
 
 /// Up to this many DOFs an unsafe pivot falls back to a dense LU; above, to a sparse one,
