@@ -268,6 +268,17 @@ impl Model {
     }
 }
 
+/// The error of a batched solve that failed among `freqs`: the first frequency the scalar
+/// solve fails at, as the CLI names it.
+fn first_failure(solver: &mut Solver, freqs: &[f64], error: havoc::SolveError) -> String {
+    for &f in freqs {
+        if let Err(e) = solver.response(2.0 * std::f64::consts::PI * f) {
+            return format!("at {} Hz: {e}", havoc_model::units::format_exact(f));
+        }
+    }
+    error.to_string()
+}
+
 /// Solves every column at every frequency, as `havoc sweep` does (outputs, and the DOFs
 /// where a column needs them, by the batched solves; the input force from the DOFs).
 fn sweep_columns(
@@ -285,29 +296,24 @@ fn sweep_columns(
     for chunk in freqs.chunks(CHUNK) {
         let omegas: Vec<f64> = chunk.iter().map(|f| tau * f).collect();
         outputs.resize(chunk.len() * n_out, Complex64::new(0.0, 0.0));
-        dofs.resize(
-            if needs_dofs { chunk.len() * n } else { 0 },
-            Complex64::new(0.0, 0.0),
-        );
-        let mut solved = Ok(());
         if cols.iter().any(|c| matches!(c.1, Column::Output(_))) {
-            solved = solver.outputs_batched(&omegas, &mut outputs);
-        }
-        if needs_dofs && solved.is_ok() {
-            solved = solver.dofs_batched(&omegas, &mut dofs);
-        }
-        if let Err(e) = solved {
-            for &f in chunk {
-                solver
-                    .response(tau * f)
-                    .map_err(|e| format!("at {} Hz: {e}", havoc_model::units::format_exact(f)))?;
+            if let Err(e) = solver.outputs_batched(&omegas, &mut outputs) {
+                return Err(first_failure(&mut solver, chunk, e));
             }
-            return Err(e.to_string());
         }
+        // The DOFs a block of frequencies at a time (about 1 MB of them), as the CLI.
+        let block = solver.dofs_block_len();
         for (k, &f) in chunk.iter().enumerate() {
             let omega = omegas[k];
+            if needs_dofs && k % block == 0 {
+                let end = (k + block).min(chunk.len());
+                dofs.resize((end - k) * n, Complex64::new(0.0, 0.0));
+                if let Err(e) = solver.dofs_batched(&omegas[k..end], &mut dofs) {
+                    return Err(first_failure(&mut solver, &chunk[k..end], e));
+                }
+            }
             let x = if needs_dofs {
-                &dofs[k * n..(k + 1) * n]
+                &dofs[(k % block) * n..(k % block + 1) * n]
             } else {
                 &[][..]
             };

@@ -109,6 +109,20 @@ fn columns(
     Ok(cols)
 }
 
+/// The error of a batched solve that failed among `freqs`, naming the first frequency the
+/// scalar solve fails at as the user wrote it.
+fn first_failure(solver: &mut Solver, freqs: &[f64], error: havoc::SolveError) -> Failure {
+    for &f in freqs {
+        if let Err(e) = solver.response(2.0 * std::f64::consts::PI * f) {
+            return Failure::Error(format!(
+                "error: at {} Hz: {e}",
+                havoc_model::units::format_exact(f)
+            ));
+        }
+    }
+    Failure::Error(format!("error: {error}"))
+}
+
 fn phase_deg(z: Complex64) -> f64 {
     z.arg().to_degrees()
 }
@@ -164,36 +178,27 @@ impl Sweeper<'_> {
             .cols
             .iter()
             .any(|(_, c)| !matches!(c, Column::Output(_)));
-        self.dofs.resize(
-            if needs_dofs { self.freqs.len() * n } else { 0 },
-            Complex64::new(0.0, 0.0),
-        );
-        let solved = self
-            .solver
-            .outputs_batched(&self.omegas, &mut self.outputs)
-            .and_then(|()| match needs_dofs {
-                true => self.solver.dofs_batched(&self.omegas, &mut self.dofs),
-                false => Ok(()),
-            });
-        if let Err(e) = solved {
-            // Name the first failing frequency as the user wrote it.
-            for &f in &self.freqs {
-                self.solver
-                    .response(2.0 * std::f64::consts::PI * f)
-                    .map_err(|e| {
-                        Failure::Error(format!(
-                            "error: at {} Hz: {e}",
-                            havoc_model::units::format_exact(f)
-                        ))
-                    })?;
-            }
-            return fail(e.to_string());
+        if let Err(e) = self.solver.outputs_batched(&self.omegas, &mut self.outputs) {
+            return Err(first_failure(&mut self.solver, &self.freqs, e));
         }
+        // The DOFs are solved a block of frequencies at a time (about 1 MB of them), so that
+        // a large model's sweep does not hold a chunk's worth.
+        let block = self.solver.dofs_block_len();
         self.values.clear();
         for (k, &f) in self.freqs.iter().enumerate() {
             let omega = self.omegas[k];
+            if needs_dofs && k % block == 0 {
+                let end = (k + block).min(self.freqs.len());
+                self.dofs.resize((end - k) * n, Complex64::new(0.0, 0.0));
+                if let Err(e) = self
+                    .solver
+                    .dofs_batched(&self.omegas[k..end], &mut self.dofs)
+                {
+                    return Err(first_failure(&mut self.solver, &self.freqs[k..end], e));
+                }
+            }
             let dofs = match needs_dofs {
-                true => &self.dofs[k * n..(k + 1) * n],
+                true => &self.dofs[(k % block) * n..(k % block + 1) * n],
                 false => &[][..],
             };
             for (_, c) in self.cols {

@@ -80,6 +80,12 @@ impl Solver {
 }
 
 impl Solver {
+    /// Frequencies whose DOFs take about 1 MB (at least one): a block for
+    /// [`Solver::dofs_batched`] that bounds a sweep's memory whatever the model's size.
+    pub fn dofs_block_len(&self) -> usize {
+        ((1 << 16) / self.n().max(1)).max(1)
+    }
+
     /// Every DOF's motion at every ω of `omegas` (rad/s) into `dofs`, frequency-major
     /// (`dofs[i * n + j]`, length `omegas.len() * n`): the values of [`Solver::solve_dofs`] to
     /// rounding, batched. A frequency whose pivots fail the batched test is solved by
