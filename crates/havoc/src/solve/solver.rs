@@ -281,8 +281,8 @@ impl Solver {
         }
         let n = self.n();
         let mut y = std::mem::take(&mut self.rhs);
-        for (yk, &i) in y.iter_mut().zip(&self.plan.order) {
-            *yk = Complex64::new(self.system.kb[i], omega * self.system.cb[i]);
+        for (yk, &(kb, cb)) in y.iter_mut().zip(&self.terms.rhs) {
+            *yk = Complex64::new(kb, omega * cb);
         }
         self.substitute_model_rhs(&mut y);
         for k in 0..n {
