@@ -15,7 +15,7 @@ use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
 use havoc_model::expr::Expr;
-use havoc_model::{Equations, Evaluated, SymSparse};
+use havoc_model::{Equations, SymSparse};
 
 use crate::solve::derived::DerivedRhs;
 
@@ -120,16 +120,15 @@ impl OutputSensitivity {
 /// The equations and their derivatives evaluated at one parameter set: what
 /// does not depend on ω, computed once for any number of frequencies.
 pub struct EvaluatedDerivatives {
-    num: Evaluated,
     /// How Z(ω) is solved at these values one frequency at a time, factored once per
     /// frequency for the response and every derivative.
     backend: Backend,
-    /// The plan's solver at these values: the batched walk of [`EvaluatedDerivatives::each_at`]
-    /// (and the one-frequency solves above [`DENSE_SENSITIVITY_MAX_DOFS`]).
+    /// The plan's solver at these values (it holds the evaluated equations): the batched
+    /// walk of [`EvaluatedDerivatives::each_at`] (and the one-frequency solves above
+    /// [`DENSE_SENSITIVITY_MAX_DOFS`]).
     solver: crate::Solver,
     /// Each parameter's right-hand side db/dp − dZ/dp x, for the batched walk.
     derived: Vec<DerivedRhs>,
-    n_outputs: usize,
     per_param: Vec<NumericDerived>,
 }
 
@@ -141,8 +140,9 @@ pub const DENSE_SENSITIVITY_MAX_DOFS: usize = crate::solver::DENSE_FALLBACK_MAX_
 
 /// How the sensitivities solve Z(ω) one frequency at a time.
 enum Backend {
-    /// K, M and C row-major: a dense LU at every frequency.
-    Dense([Vec<f64>; 3]),
+    /// K, M and C row-major: a dense LU at every frequency, the matrices made at the first
+    /// (a grid's batched walk seldom needs them).
+    Dense(std::sync::OnceLock<[Vec<f64>; 3]>),
     /// The plan's LDLᵀ (the solver of [`EvaluatedDerivatives`]), or faer's sparse LU where a
     /// pivot is unsafe.
     Sparse,
@@ -198,26 +198,23 @@ impl SymbolicDerivatives {
                 }
             })
             .collect();
-        let num = eqs.evaluate(values);
         let derived = per_param
             .iter()
             .map(|d| DerivedRhs::new(&self.plan, &d.kb, &d.cb, d.dz.iter().copied()))
             .collect();
         EvaluatedDerivatives {
-            backend: if num.n <= DENSE_SENSITIVITY_MAX_DOFS {
-                Backend::Dense([num.k.to_dense(), num.m.to_dense(), num.c.to_dense()])
+            backend: if eqs.n() <= DENSE_SENSITIVITY_MAX_DOFS {
+                Backend::Dense(std::sync::OnceLock::new())
             } else {
                 Backend::Sparse
             },
             solver: crate::Solver::with_program(
-                num.clone(),
+                eqs.evaluate(values),
                 self.plan.clone(),
                 self.program.clone(),
                 eqs.outputs.len(),
             ),
             derived,
-            num,
-            n_outputs: eqs.outputs.len(),
             per_param,
         }
     }
@@ -226,7 +223,7 @@ impl SymbolicDerivatives {
 impl EvaluatedDerivatives {
     /// The outputs and their derivatives at ω (rad/s); None if Z(ω) is singular.
     pub fn at(&self, omega: f64) -> Option<OutputSensitivity> {
-        let num = &self.num;
+        let num = self.solver.system();
         let n = num.n;
         let solver = Factor::new(&self.backend, &self.solver, n, omega)?;
         let x = solver.solve(DVector::from_fn(n, |i, _| {
@@ -253,7 +250,7 @@ impl EvaluatedDerivatives {
     /// solver's test, or whose values are not finite, is solved by [`EvaluatedDerivatives::at`]
     /// (the same values to rounding).
     pub fn each_at(&self, omegas: &[f64], mut visit: impl FnMut(usize, Option<OutputSensitivity>)) {
-        let n = self.num.n;
+        let n = self.solver.n();
         let per_frequency = (1 + self.derived.len()) * n;
         // Frequencies per pass, so that their solutions take about 1 MB (or one frequency's,
         // which is what its sensitivity holds anyway).
@@ -299,9 +296,9 @@ impl EvaluatedDerivatives {
         x: Vec<Complex64>,
         d_dofs: Vec<Vec<Complex64>>,
     ) -> OutputSensitivity {
-        let num = &self.num;
+        let num = self.solver.system();
         let n = num.n;
-        let n_out = self.n_outputs;
+        let n_out = self.solver.n_outputs();
         let mut outputs = vec![Complex64::new(0.0, 0.0); n_out];
         num.outputs_into(omega, &x, &mut outputs);
         let powers: Vec<Complex64> = num
@@ -368,7 +365,11 @@ impl Factor {
     /// The factor at ω; None where Z(ω) is singular.
     fn new(backend: &Backend, solver: &crate::Solver, n: usize, omega: f64) -> Option<Factor> {
         match backend {
-            Backend::Dense([k, m, c]) => {
+            Backend::Dense(dense) => {
+                let [k, m, c] = dense.get_or_init(|| {
+                    let s = solver.system();
+                    [s.k.to_dense(), s.m.to_dense(), s.c.to_dense()]
+                });
                 let z = DMatrix::from_fn(n, n, |i, j| {
                     let e = i * n + j;
                     Complex64::new(k[e] - omega * omega * m[e], omega * c[e])
