@@ -271,12 +271,10 @@ impl Model {
 /// The error of a batched solve that failed among `freqs`: the first frequency the scalar
 /// solve fails at, as the CLI names it.
 fn first_failure(solver: &mut Solver, freqs: &[f64], error: havoc::SolveError) -> String {
-    for &f in freqs {
-        if let Err(e) = solver.response(2.0 * std::f64::consts::PI * f) {
-            return format!("at {} Hz: {e}", havoc_model::units::format_exact(f));
-        }
+    match solver.first_failure(freqs) {
+        Some((f, e)) => format!("at {} Hz: {e}", havoc_model::units::format_exact(f)),
+        None => error.to_string(),
     }
-    error.to_string()
 }
 
 /// Solves every column at every frequency, as `havoc sweep` does (outputs, and the DOFs

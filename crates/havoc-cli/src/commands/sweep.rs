@@ -112,15 +112,10 @@ fn columns(
 /// The error of a batched solve that failed among `freqs`, naming the first frequency the
 /// scalar solve fails at as the user wrote it.
 fn first_failure(solver: &mut Solver, freqs: &[f64], error: havoc::SolveError) -> Failure {
-    for &f in freqs {
-        if let Err(e) = solver.response(2.0 * std::f64::consts::PI * f) {
-            return Failure::Error(format!(
-                "error: at {} Hz: {e}",
-                havoc_model::units::format_exact(f)
-            ));
-        }
-    }
-    Failure::Error(format!("error: {error}"))
+    Failure::Error(match solver.first_failure(freqs) {
+        Some((f, e)) => format!("error: at {} Hz: {e}", havoc_model::units::format_exact(f)),
+        None => format!("error: {error}"),
+    })
 }
 
 fn phase_deg(z: Complex64) -> f64 {

@@ -453,6 +453,16 @@ impl Solver {
         })
     }
 
+    /// The first of `freqs_hz` (Hz) at which the scalar solve fails, with its error: what
+    /// names, as the user wrote it, the frequency a batched solve over them failed at.
+    pub fn first_failure(&mut self, freqs_hz: &[f64]) -> Option<(f64, SolveError)> {
+        freqs_hz.iter().find_map(|&f| {
+            self.response(2.0 * std::f64::consts::PI * f)
+                .err()
+                .map(|e| (f, e))
+        })
+    }
+
     /// Output ratios from DOF responses.
     pub fn outputs_of(&self, omega: f64, dofs: &[Complex64]) -> Vec<Complex64> {
         let mut outputs = vec![Complex64::new(0.0, 0.0); self.n_outputs];
