@@ -99,6 +99,29 @@ fn huge_numbers_and_oversized_fields_stay_short() {
 }
 
 #[test]
+fn sensitivities_far_outside_the_model_range_are_an_error_not_nan() {
+    // At 1e150 Hz |T| underflows to 0 and d|T|/dp has no value; over a band that reaches
+    // 1e200 Hz the RMS overflows, and above 1e150 Hz it is 0, so no elasticity exists.
+    let model = hand8();
+    for args in [
+        ["--objective", "rms:HTW:1:500", "--at", "10,1e150"],
+        ["--objective", "rms:HTW:1:1e200", "--format", "text"],
+        ["--objective", "rms:HTW:1e150:1e151", "--format", "text"],
+    ] {
+        let mut argv = vec!["sensitivity", &model[..]];
+        argv.extend(args);
+        let run = havoc(&argv);
+        assert_eq!(run.code, 2, "{args:?}: {}", run.stdout);
+        assert!(
+            run.stderr.contains("not finite") || run.stderr.contains("not defined"),
+            "{args:?}: {}",
+            run.stderr
+        );
+        assert!(!run.stdout.contains("NaN"), "{args:?}: {}", run.stdout);
+    }
+}
+
+#[test]
 fn a_parameter_is_given_once() {
     let run = havoc(&[
         "sweep",

@@ -62,6 +62,19 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
                 havoc_model::units::format_exact(freqs[i])
             ));
         }
+        // Far outside the model's range |T| underflows to 0 or ω² overflows, and d|T|/dp
+        // has no value there: an error, not a row of NaN.
+        if let Some((f, _)) = freqs
+            .iter()
+            .zip(&rows)
+            .find(|(_, d)| d.iter().any(|v| !v.is_finite()))
+        {
+            return fail(format!(
+                "at {} Hz: d|{}|/dp is not finite (the response underflows or overflows at this frequency)",
+                havoc_model::units::format_exact(*f),
+                l.model.outputs[obj.output].name
+            ));
+        }
         match args.format {
             TextOrJson::Json => {
                 let by_param: serde_json::Map<String, serde_json::Value> = names
@@ -126,8 +139,20 @@ pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), 
         .enumerate()
         .map(|(i, g)| (i, *g, g * l.values[i] / rms))
         .collect();
-    rows.sort_by(|a, b| b.2.abs().total_cmp(&a.2.abs()));
     let out_name = &l.model.outputs[obj.output].name;
+    if !rms.is_finite()
+        || rows
+            .iter()
+            .any(|(_, g, e)| !g.is_finite() || !e.is_finite())
+    {
+        return fail(format!(
+            "the band RMS of |{out_name}| over {}-{} Hz is {}: its elasticities are not defined (the response underflows or overflows in the band)",
+            format_exact(obj.f1),
+            format_exact(obj.f2),
+            format_exact(rms)
+        ));
+    }
+    rows.sort_by(|a, b| b.2.abs().total_cmp(&a.2.abs()));
     match args.format {
         TextOrJson::Json => {
             let list: Vec<_> = rows.iter().map(|(i, g, e)| json!({"param": names[*i], "value": l.values[*i], "d_rms": g, "elasticity": e})).collect();
