@@ -20,7 +20,12 @@ struct Tree {
 }
 
 fn tree() -> impl Strategy<Value = Tree> {
-    (2usize..9).prop_flat_map(|n| {
+    tree_of(2..9)
+}
+
+/// A random tree of `sizes` DOFs.
+fn tree_of(sizes: std::ops::Range<usize>) -> impl Strategy<Value = Tree> {
+    sizes.prop_flat_map(|n| {
         let links = (0..n)
             .map(|i| {
                 let parent = if i == 0 {
@@ -121,6 +126,36 @@ proptest! {
         for (a, b) in x.iter().zip(&y) {
             // Both are backward stable: they agree to the condition number times ε.
             prop_assert!((a - b).norm() <= (1e-12 + kappa * 1e-15) * scale, "{a} vs {b}, kappa {kappa:e}");
+        }
+    }
+
+    /// The batched walk (SIMD lanes, its own layout of the factor with a ring of diagonals)
+    /// gives the scalar solve's DOFs and outputs on trees large enough to wrap around the
+    /// ring, at a grid that ends in a partial block.
+    #[test]
+    fn batched_solves_are_the_scalar_ones(t in tree_of(2..40), f in 0.01f64..2000.0) {
+        let model = load_text(&t.text());
+        let eqs = havoc_model::derive(&model);
+        let mut s = Solver::new(&eqs, &model.defaults());
+        let (n, n_out) = (s.n(), s.n_outputs());
+        let omegas: Vec<f64> = (0..37).map(|i| 2.0 * std::f64::consts::PI * f * (1.0 + 0.1 * i as f64)).collect();
+        let mut dofs = vec![Complex64::new(0.0, 0.0); omegas.len() * n];
+        let mut outputs = vec![Complex64::new(0.0, 0.0); omegas.len() * n_out];
+        s.dofs_batched(&omegas, &mut dofs).unwrap();
+        s.outputs_batched(&omegas, &mut outputs).unwrap();
+        let (mut x, mut o) = (vec![Complex64::new(0.0, 0.0); n], vec![Complex64::new(0.0, 0.0); n_out]);
+        for (i, &w) in omegas.iter().enumerate() {
+            s.solve_dofs(w, &mut x).unwrap();
+            s.outputs_at(w, &mut o).unwrap();
+            let kappa = s.condition_estimate(w);
+            let tolerance = 1e-12 + kappa * 1e-15;
+            let scale = x.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            for (a, b) in dofs[i * n..(i + 1) * n].iter().zip(&x) {
+                prop_assert!((a - b).norm() <= tolerance * scale, "DOF {a} vs {b} at {w} rad/s");
+            }
+            for (a, b) in outputs[i * n_out..(i + 1) * n_out].iter().zip(&o) {
+                prop_assert!((a - b).norm() <= tolerance * scale, "output {a} vs {b} at {w} rad/s");
+            }
         }
     }
 

@@ -67,15 +67,14 @@ struct Pass<'a> {
     n_out: usize,
 }
 
-/// Registers of frequencies one walk of the program carries where the factor is small: each
-/// step's indices are read once for all of them, and their independent chains of operations
-/// keep the arithmetic units busy where one batch would wait on its own latency.
+/// Registers of frequencies one walk of the program carries: each step's indices are read
+/// once for all of them, and their independent chains of operations keep the arithmetic units
+/// busy where one batch would wait on its own latency. That holds at every size: a chain's
+/// columns are one serial chain of divisions, and a factor beyond the L2 cache streams from L3
+/// at one register as at two (measured on Zen 4, 2026-12-24: two registers were 1.3–1.4× faster
+/// per point than one on chains of 2,000 to 10,000 DOFs, and no slower on dense models of 60 to
+/// 140 DOFs).
 const WIDE: usize = 2;
-
-/// A walk is [`WIDE`] registers wide only while its factor fits this many bytes (a share of
-/// the L2 cache); a larger model walks one register at a time, so that its factor stays in
-/// the cache between the passes over it.
-const WIDE_MAX_BYTES: usize = 512 * 1024;
 
 /// A block's values: allocated once per pass, `W` registers per entry.
 struct Scratch<S: Simd, const W: usize> {
@@ -89,19 +88,14 @@ impl WithSimd for Pass<'_> {
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) {
-        let slots = self.solver.plan().slots.len();
-        if slots * WIDE * std::mem::size_of::<CLanes<S>>() <= WIDE_MAX_BYTES {
-            walk::<S, WIDE>(simd, self);
-        } else {
-            walk::<S, 1>(simd, self);
-        }
+        walk::<S, WIDE>(simd, self);
     }
 }
 
 /// Every block of `W` registers of frequencies.
 #[inline(always)]
 fn walk<S: Simd, const W: usize>(simd: S, pass: Pass<'_>) {
-    let (n, slots) = (pass.solver.n(), pass.solver.plan().slots.len());
+    let (n, slots) = (pass.solver.n(), pass.solver.program().lanes.len);
     let zero = [CLanes::zero(simd); W];
     let mut scratch = Scratch::<S, W> {
         a: vec![zero; slots],
@@ -143,7 +137,7 @@ fn solve_block<S: Simd, const W: usize>(
 ) {
     let terms = s.terms();
     let Scratch { a, y, outputs } = scratch;
-    let mut ok = factor_and_solve(simd, s, a, y, w);
+    let mut ok = factor_and_solve(simd, s, a, y, None, w);
     let infinity = ln::splat(simd, f64::INFINITY);
     let n_out = outputs.len();
     let sys = s.system();
@@ -217,21 +211,26 @@ fn solve_block<S: Simd, const W: usize>(
     }
 }
 
-/// Z(ω) factored in place in `a` at one block of frequencies `w` and the model's right-hand
-/// side solved into `y` (in the plan's order), in the program's order: column by column, Z's
+/// Z(ω) factored in `a` at one block of frequencies `w` and the model's right-hand side
+/// solved into `y` (in the plan's order), in the program's order: column by column, Z's
 /// entries are set where the column's updates first need them, the column is factored and
 /// its forward substitution done, then one backward pass. The lanes whose pivot fails the
 /// scalar solver's test, or with a DOF that is not finite, are cleared in the mask returned.
-/// Each column's pivot stays in its diagonal slot, each multiplier in its slot below it.
+/// `a` is in the walk's layout ([`LanesProgram`](super::program::LanesProgram), `len`
+/// entries): each multiplier ends in its entry below the diagonal; the pivots do not stay
+/// (their ring is reused), so a caller that solves again on the factor takes their
+/// reciprocals in `recips` (one per column).
 #[inline(always)]
 pub(super) fn factor_and_solve<S: Simd, const W: usize>(
     simd: S,
     s: &Solver,
     a: &mut [[CLanes<S>; W]],
     y: &mut [[CLanes<S>; W]],
+    mut recips: Option<&mut [[CLanes<S>; W]]>,
     w: [S::f64s; W],
 ) -> [S::m64s; W] {
     let (program, terms) = (s.program(), s.terms());
+    let lanes = &program.lanes;
     // Whether y_k is scaled by 1/d_k (false: it is exactly 0 after the forward sweep).
     let scaled = &s.plan().substitution.scaled;
     let n = s.n();
@@ -242,14 +241,24 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
         w2[r] = ln::mul(simd, w[r], w[r]);
     }
     let starts = &program.column_start;
+    let below = &lanes.below_start;
     let mut ok = [ln::all_ok(simd); W];
     let mut ready = 0;
     for k in 0..n {
-        // Z(ω) on the columns this one's updates reach, and the right-hand side there.
+        // Z(ω) on the columns this one's updates reach, and the right-hand side there: the
+        // plan's slots of column `ready` are its diagonal, then its rows below.
         let reach = program.ready_before[k] as usize;
         while ready < reach {
-            let slots = starts[ready] as usize..starts[ready + 1] as usize;
-            for ((entry, (&k_s, &m_s)), &c_s) in a[slots.clone()]
+            let diag = starts[ready] as usize;
+            let slots = diag + 1..starts[ready + 1] as usize;
+            let entry = &mut a[lanes.diag[ready] as usize];
+            for r in 0..W {
+                entry[r] = CLanes::new(
+                    ln::k_minus_xm(simd, zk[diag], zm[diag], w2[r]),
+                    ln::scale(simd, w[r], zc[diag]),
+                );
+            }
+            for ((entry, (&k_s, &m_s)), &c_s) in a[below[ready] as usize..below[ready + 1] as usize]
                 .iter_mut()
                 .zip(zk[slots.clone()].iter().zip(&zm[slots.clone()]))
                 .zip(&zc[slots])
@@ -267,9 +276,9 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
             }
             ready += 1;
         }
-        let diag = starts[k] as usize;
-        let end = starts[k + 1] as usize;
-        let pivot = a[diag];
+        let column = below[k] as usize;
+        let rows = below[k + 1] as usize - column;
+        let pivot = a[lanes.diag[k] as usize];
         // The column's pivot floor at these frequencies, formed where it is tested (an array
         // of them would be one more stream through memory for a large model).
         let [fa, fb, fc] = terms.floors[k];
@@ -278,32 +287,35 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
             let floor = ln::quadratic(simd, fa, fb, fc, w2[r]);
             recip[r] = pivot[r].recip_checked(simd, floor, &mut ok[r]);
         }
+        if let Some(recips) = recips.as_deref_mut() {
+            recips[k] = recip;
+        }
         // The updates use the unscaled column. Rows are taken last first: row a's updates read
         // the unscaled entries of rows b ≤ a only, so each row's entry can be scaled (to l_a,
         // the multiplier itself) as soon as its own updates are done.
-        let targets = &program.targets
-            [program.target_start[k] as usize..program.target_start[k + 1] as usize];
-        for row in (0..end - diag - 1).rev() {
-            let mut l = a[diag + 1 + row];
+        let targets =
+            &lanes.targets[program.target_start[k] as usize..program.target_start[k + 1] as usize];
+        for row in (0..rows).rev() {
+            let mut l = a[column + row];
             for r in 0..W {
                 l[r] = l[r].mul(simd, &recip[r]);
             }
             let first = row * (row + 1) / 2;
             for (b, &target) in targets[first..first + row + 1].iter().enumerate() {
-                let t = a[diag + 1 + b];
+                let t = a[column + b];
                 let entry = &mut a[target as usize];
                 for r in 0..W {
                     entry[r].sub_mul(simd, &l[r], &t[r]);
                 }
             }
-            a[diag + 1 + row] = l;
+            a[column + row] = l;
         }
         // L y = b: column k's share, now that y_k and the column are final; then y_k ← y_k/d_k.
         let yk = y[k];
-        for &[i, slot] in &program.forward
-            [program.forward_start[k] as usize..program.forward_start[k + 1] as usize]
+        for &[i, entry] in
+            &lanes.forward[program.forward_start[k] as usize..program.forward_start[k + 1] as usize]
         {
-            let l = a[slot as usize];
+            let l = a[entry as usize];
             let target = &mut y[i as usize];
             for r in 0..W {
                 target[r].sub_mul(simd, &l[r], &yk[r]);
@@ -315,20 +327,27 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
             }
         }
     }
-    // Lᵀ x = y, in the plan's order.
-    for &[k, i, slot] in &program.backward {
-        let (yi, l) = (y[i as usize], a[slot as usize]);
-        let target = &mut y[k as usize];
-        for r in 0..W {
-            target[r].sub_mul(simd, &l[r], &yi[r]);
-        }
-    }
-    // As the scalar solve, every DOF must be finite, not only those the
-    // outputs combine (|x|² overflowing sends a finite lane to it as well).
+    // Lᵀ x = y, in the plan's order, k from the last DOF down: y_k's updates summed in
+    // registers, then y_k is final and tested while it is at hand (not in one more pass over
+    // y, which a large model reads from memory). As the scalar solve, every DOF must be
+    // finite, not only those the outputs combine (|x|² overflowing sends a finite lane to it
+    // as well).
     let infinity = ln::splat(simd, f64::INFINITY);
-    for yk in y.iter() {
+    for (j, group) in lanes.backward_start.windows(2).enumerate() {
+        let k = n - 1 - j;
+        let mut target = y[k];
+        for &[i, entry] in &lanes.backward[group[0] as usize..group[1] as usize] {
+            let (yi, l) = (y[i as usize], a[entry as usize]);
+            for r in 0..W {
+                target[r].sub_mul(simd, &l[r], &yi[r]);
+            }
+        }
+        y[k] = target;
         for r in 0..W {
-            ok[r] = simd.and_m64s(ok[r], simd.less_than_f64s(yk[r].norm_sqr(simd), infinity));
+            ok[r] = simd.and_m64s(
+                ok[r],
+                simd.less_than_f64s(target[r].norm_sqr(simd), infinity),
+            );
         }
     }
     ok

@@ -140,10 +140,11 @@ impl WithSimd for DerivedPass<'_> {
         let n = s.n();
         let steps = &plan.general_substitution;
         let zero = CLanes::zero(simd);
-        let mut a = vec![[zero]; plan.slots.len()];
+        let lanes_program = &s.program().lanes;
+        let mut a = vec![[zero]; lanes_program.len];
         let mut x = vec![[zero]; n];
         let mut b = vec![zero; n];
-        let mut recips = vec![zero; n];
+        let mut recips = vec![[zero]; n];
         let lanes = S::F64_LANES;
         let per_frequency = (1 + self.derived.len()) * n;
         let infinity = ln::splat(simd, f64::INFINITY);
@@ -156,14 +157,10 @@ impl WithSimd for DerivedPass<'_> {
             let count = w.len();
             let w = ln::padded(simd, w);
             let w2 = ln::mul(simd, w, w);
-            let [mut ok] = factor_and_solve::<S, 1>(simd, s, &mut a, &mut x, [w]);
-            // The pivots' reciprocals, as the factorisation formed them (its test is done).
-            if !self.derived.is_empty() {
-                let mut tested = ln::all_ok(simd);
-                for (recip, &d) in recips.iter_mut().zip(&plan.diag) {
-                    *recip = a[d][0].recip_checked(simd, ln::splat(simd, 0.0), &mut tested);
-                }
-            }
+            // The pivots' reciprocals as the factorisation formed them, where the derived
+            // right-hand sides are solved on the factor too.
+            let recips_out = (!self.derived.is_empty()).then_some(&mut recips[..]);
+            let [mut ok] = factor_and_solve::<S, 1>(simd, s, &mut a, &mut x, recips_out, [w]);
             write_lanes(x.iter().map(|v| v[0]), plan, out, 0, count);
             for (p, d) in self.derived.iter().enumerate() {
                 for (entry, &(kb, cb)) in b.iter_mut().zip(&d.rhs) {
@@ -175,18 +172,19 @@ impl WithSimd for DerivedPass<'_> {
                 }
                 // L y = b, y ← D⁻¹ y, Lᵀ z = y, every entry touched (the scalar solver's
                 // general substitution).
+                let entry = &lanes_program.entry_of_slot;
                 for (k, forward) in steps.forward.iter().enumerate() {
                     let bk = b[k];
                     for &(i, slot) in forward {
-                        b[i].sub_mul(simd, &a[slot][0], &bk);
+                        b[i].sub_mul(simd, &a[entry[slot] as usize][0], &bk);
                     }
                     if steps.scaled[k] {
-                        b[k].mul_assign(simd, &recips[k]);
+                        b[k].mul_assign(simd, &recips[k][0]);
                     }
                 }
                 for &(k, i, slot) in &steps.backward {
                     let bi = b[i];
-                    b[k].sub_mul(simd, &a[slot][0], &bi);
+                    b[k].sub_mul(simd, &a[entry[slot] as usize][0], &bi);
                 }
                 for v in &b {
                     ok = simd.and_m64s(ok, simd.less_than_f64s(v.norm_sqr(simd), infinity));
