@@ -74,7 +74,7 @@ struct Pass<'a> {
 /// at one register as at two (measured on Zen 4, 2026-12-24: two registers were 1.3–1.4× faster
 /// per point than one on chains of 2,000 to 10,000 DOFs, and no slower on dense models of 60 to
 /// 140 DOFs).
-const WIDE: usize = 2;
+pub(super) const WIDE: usize = 2;
 
 /// A block's values: allocated once per pass, `W` registers per entry.
 struct Scratch<S: Simd, const W: usize> {

@@ -10,7 +10,7 @@ use havoc_core::lanes::{self as ln, CLanes, Simd};
 use havoc_model::plan::Plan;
 use num_complex::Complex64;
 
-use super::batched::factor_and_solve;
+use super::batched::{factor_and_solve, WIDE};
 use crate::solver::{SolveError, Solver};
 
 /// A right-hand side made from each frequency's solution x: b(ω) = kb + iω cb − D(ω) x, with
@@ -135,84 +135,125 @@ impl WithSimd for DerivedPass<'_> {
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) {
-        let s = self.solver;
-        let plan = s.plan();
-        let n = s.n();
-        let steps = &plan.general_substitution;
-        let zero = CLanes::zero(simd);
-        let lanes_program = &s.program().lanes;
-        let mut a = vec![[zero]; lanes_program.len];
-        let mut x = vec![[zero]; n];
-        let mut b = vec![zero; n];
-        let mut recips = vec![[zero]; n];
-        let lanes = S::F64_LANES;
-        let per_frequency = (1 + self.derived.len()) * n;
-        let infinity = ln::splat(simd, f64::INFINITY);
-        for ((w, out), redo) in self
-            .omegas
-            .chunks(lanes)
-            .zip(self.out.chunks_mut(lanes * per_frequency))
-            .zip(self.redo.chunks_mut(lanes))
-        {
-            let count = w.len();
-            let w = ln::padded(simd, w);
-            let w2 = ln::mul(simd, w, w);
-            // The pivots' reciprocals as the factorisation formed them, where the derived
-            // right-hand sides are solved on the factor too.
-            let recips_out = (!self.derived.is_empty()).then_some(&mut recips[..]);
-            let [mut ok] = factor_and_solve::<S, 1>(simd, s, &mut a, &mut x, recips_out, [w]);
-            write_lanes(x.iter().map(|v| v[0]), plan, out, 0, count);
-            for (p, d) in self.derived.iter().enumerate() {
-                for (entry, &(kb, cb)) in b.iter_mut().zip(&d.rhs) {
-                    *entry = CLanes::new(ln::splat(simd, kb), ln::scale(simd, w, cb));
-                }
-                for &(i, j, dk, dm, dc) in &d.entries {
-                    let dz = CLanes::new(ln::k_minus_xm(simd, dk, dm, w2), ln::scale(simd, w, dc));
-                    b[i as usize].sub_mul(simd, &dz, &x[j as usize][0]);
-                }
-                // L y = b, y ← D⁻¹ y, Lᵀ z = y, every entry touched (the scalar solver's
-                // general substitution).
-                let entry = &lanes_program.entry_of_slot;
-                for (k, forward) in steps.forward.iter().enumerate() {
-                    let bk = b[k];
-                    for &(i, slot) in forward {
-                        b[i].sub_mul(simd, &a[entry[slot] as usize][0], &bk);
-                    }
-                    if steps.scaled[k] {
-                        b[k].mul_assign(simd, &recips[k][0]);
-                    }
-                }
-                for &(k, i, slot) in &steps.backward {
-                    let bi = b[i];
-                    b[k].sub_mul(simd, &a[entry[slot] as usize][0], &bi);
-                }
-                for v in &b {
-                    ok = simd.and_m64s(ok, simd.less_than_f64s(v.norm_sqr(simd), infinity));
-                }
-                write_lanes(b.iter().copied(), plan, out, (1 + p) * n, count);
+        derived_walk::<S, WIDE>(simd, self);
+    }
+}
+
+/// Every block of `W` registers of frequencies: the factor and the model's solution by the
+/// batched walk, then each derived right-hand side solved on that factor.
+#[inline(always)]
+fn derived_walk<S: Simd, const W: usize>(simd: S, pass: DerivedPass<'_>) {
+    let s = pass.solver;
+    let plan = s.plan();
+    let n = s.n();
+    let steps = &plan.general_substitution;
+    let zero = [CLanes::zero(simd); W];
+    let lanes_program = &s.program().lanes;
+    let entry = &lanes_program.entry_of_slot;
+    let mut a = vec![zero; lanes_program.len];
+    let mut x = vec![zero; n];
+    let mut b = vec![zero; n];
+    let mut recips = vec![zero; n];
+    let lanes = S::F64_LANES;
+    let per_frequency = (1 + pass.derived.len()) * n;
+    let infinity = ln::splat(simd, f64::INFINITY);
+    for ((w, out), redo) in pass
+        .omegas
+        .chunks(lanes * W)
+        .zip(pass.out.chunks_mut(lanes * W * per_frequency))
+        .zip(pass.redo.chunks_mut(lanes * W))
+    {
+        let count = w.len();
+        // A partial block repeats its last frequency in the registers left over.
+        let mut registers = [ln::splat(simd, w[count - 1]); W];
+        for (r, register) in registers.iter_mut().enumerate() {
+            let from = (r * lanes).min(count);
+            let part = &w[from..(from + lanes).min(count)];
+            if !part.is_empty() {
+                *register = ln::padded(simd, part);
             }
-            let all = ln::all_lanes(simd, ok);
+        }
+        let mut w2 = registers;
+        for r in 0..W {
+            w2[r] = ln::mul(simd, registers[r], registers[r]);
+        }
+        // The pivots' reciprocals as the factorisation formed them, where the derived
+        // right-hand sides are solved on the factor too.
+        let recips_out = (!pass.derived.is_empty()).then_some(&mut recips[..]);
+        let mut ok = factor_and_solve::<S, W>(simd, s, &mut a, &mut x, recips_out, registers);
+        write_lanes(&x, plan, out, 0, count);
+        for (p, d) in pass.derived.iter().enumerate() {
+            for (value, &(kb, cb)) in b.iter_mut().zip(&d.rhs) {
+                for r in 0..W {
+                    value[r] = CLanes::new(ln::splat(simd, kb), ln::scale(simd, registers[r], cb));
+                }
+            }
+            for &(i, j, dk, dm, dc) in &d.entries {
+                let xj = x[j as usize];
+                let target = &mut b[i as usize];
+                for r in 0..W {
+                    let dz = CLanes::new(
+                        ln::k_minus_xm(simd, dk, dm, w2[r]),
+                        ln::scale(simd, registers[r], dc),
+                    );
+                    target[r].sub_mul(simd, &dz, &xj[r]);
+                }
+            }
+            // L y = b, y ← D⁻¹ y, Lᵀ z = y, every entry touched (the scalar solver's
+            // general substitution).
+            for (k, forward) in steps.forward.iter().enumerate() {
+                let bk = b[k];
+                for &(i, slot) in forward {
+                    let l = a[entry[slot] as usize];
+                    for r in 0..W {
+                        b[i][r].sub_mul(simd, &l[r], &bk[r]);
+                    }
+                }
+                if steps.scaled[k] {
+                    for r in 0..W {
+                        b[k][r].mul_assign(simd, &recips[k][r]);
+                    }
+                }
+            }
+            for &(k, i, slot) in &steps.backward {
+                let (bi, l) = (b[i], a[entry[slot] as usize]);
+                for r in 0..W {
+                    b[k][r].sub_mul(simd, &l[r], &bi[r]);
+                }
+            }
+            for v in &b {
+                for r in 0..W {
+                    ok[r] =
+                        simd.and_m64s(ok[r], simd.less_than_f64s(v[r].norm_sqr(simd), infinity));
+                }
+            }
+            write_lanes(&b, plan, out, (1 + p) * n, count);
+        }
+        for (register, redo) in ok.iter().zip(redo.chunks_mut(lanes)) {
+            let all = ln::all_lanes(simd, *register);
             for (l, again) in redo.iter_mut().enumerate() {
-                *again = !(all || ln::lane_ok(simd, ok, l));
+                *again = !(all || ln::lane_ok(simd, *register, l));
             }
         }
     }
 }
 
-/// The first `count` lanes of `v` (in the plan's order) into each lane's vector at `offset`
-/// of its frequency's values in `out`, in the model's DOF order.
+/// The first `count` frequencies of `v` (`W` registers of lanes per entry, in the plan's
+/// order) into each frequency's vector at `offset` of its values in `out`, in the model's
+/// DOF order.
 #[inline(always)]
-fn write_lanes<S: Simd>(
-    v: impl Iterator<Item = CLanes<S>>,
+fn write_lanes<S: Simd, const W: usize>(
+    v: &[[CLanes<S>; W]],
     plan: &Plan,
     out: &mut [Complex64],
     offset: usize,
     count: usize,
 ) {
     let per_frequency = out.len() / count;
-    for (value, &i) in v.zip(&plan.order) {
-        for l in 0..count {
-            out[l * per_frequency + offset + i] = value.lane(l);
+    let lanes = S::F64_LANES;
+    for (value, &i) in v.iter().zip(&plan.order) {
+        for f in 0..count {
+            out[f * per_frequency + offset + i] = value[f / lanes].lane(f % lanes);
         }
     }
 }
