@@ -79,6 +79,25 @@ fn huge_numbers_and_oversized_fields_stay_short() {
         "{}",
         run.stderr
     );
+    // There ω²·M is beyond the square of double precision: the response cannot be formed,
+    // which is what the message says (the matrix is not singular there).
+    let dva = model_path("hand8_isolator_dva");
+    let tune = [
+        "tune-dva",
+        dva.to_str().unwrap(),
+        "--absorber",
+        "absorber",
+        "--objective",
+        "rms:HTF:1e150:2e150",
+    ];
+    for run in [run, havoc(&tune)] {
+        assert_eq!(run.code, 2);
+        assert!(
+            run.stderr.contains("not finite") && !run.stderr.contains("singular"),
+            "{}",
+            run.stderr
+        );
+    }
     let field = "9".repeat(100_000);
     let csv = scratch_file(
         "hostile-messages",

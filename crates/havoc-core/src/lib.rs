@@ -75,7 +75,11 @@ impl core::fmt::Display for SolveError {
                 Hz(*freq_hz)
             ),
             SolveError::NotFinite { freq_hz } => {
-                write!(f, "the response at {} Hz is not finite", Hz(*freq_hz))
+                write!(
+                    f,
+                    "the response at {} Hz is not finite in double precision",
+                    Hz(*freq_hz)
+                )
             }
         }
     }

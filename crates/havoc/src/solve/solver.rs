@@ -204,6 +204,18 @@ impl Solver {
         true
     }
 
+    /// Whether some entry of Z(ω) is beyond the square of double precision (ω²·m, k or ω·c
+    /// above about 1e154: far outside any model's range, such as 1e150 Hz), where no pivot can
+    /// be tested: the response there is reported as not finite, not as a singular matrix.
+    fn entries_overflow(&self, omega: f64) -> bool {
+        let w2 = omega * omega;
+        (0..self.k.len()).any(|s| {
+            !Complex64::new(self.k[s] - w2 * self.m[s], omega * self.c[s])
+                .norm_sqr()
+                .is_finite()
+        })
+    }
+
     /// Whether column k's pivot `d` passes [`havoc_core::pivot_ok`] against the column's
     /// scale before elimination, Σ |Z(ω)ᵢₖ|². The floor prepared per parameter set (an upper
     /// bound of that scale, see [`SystemTerms::floors`]) decides when the pivot clears it;
@@ -277,6 +289,9 @@ impl Solver {
         }
         if !self.factor(omega) {
             self.fallbacks += 1;
+            if self.entries_overflow(omega) {
+                return Err(SolveError::NotFinite { freq_hz });
+            }
             return self.solve_pivoted(omega, x);
         }
         let n = self.n();
