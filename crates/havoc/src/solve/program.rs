@@ -36,12 +36,12 @@ pub(crate) struct Program {
 }
 
 /// The program in the batched walk's layout of the factor: the entries below the diagonal
-/// column by column (as the plan's slots without the diagonals), then a ring of `ring`
-/// diagonal entries, column k's at position `k mod ring` of it. A diagonal entry lives from
-/// the column whose updates first reach it until its own column is factored (the pivot is not
-/// read after that: the forward sweep scales y by its reciprocal), so the ring holds only the
-/// columns between: two for a chain. For a large model the factor's stream through memory
-/// loses its diagonals, a third of a chain's bytes.
+/// column by column (as the plan's slots without the diagonals), then a ring of diagonal
+/// entries, column k's at position k mod the ring's length. A diagonal entry lives from the
+/// set-up of the column's entries until its own column is factored (the pivot is not read
+/// after that: the forward sweep scales y by its reciprocal), so the ring holds only the
+/// columns between: at most three for a chain of any length. For a large model the factor's
+/// stream through memory loses its diagonals, a third of a chain's bytes.
 #[derive(Clone, Debug)]
 pub(crate) struct LanesProgram {
     /// Entries of the walk's factor: the plan's off-diagonal slots, then the ring.
@@ -61,8 +61,8 @@ pub(crate) struct LanesProgram {
     pub backward_start: Vec<u32>,
     /// See `backward_start`.
     pub backward: Vec<[u32; 2]>,
-    /// Each plan slot's entry below the diagonal in this layout (a diagonal slot's ring
-    /// position, which holds its pivot only until the column is factored).
+    /// Each plan slot's entry in this layout (for a diagonal slot its ring position, which
+    /// holds the pivot only until the column is factored).
     pub entry_of_slot: Vec<u32>,
 }
 
