@@ -109,16 +109,7 @@ fn walk<S: Simd, const W: usize>(simd: S, pass: Pass<'_>) {
         .zip(pass.out.chunks_mut(lanes * W * pass.n_out))
         .zip(pass.redo.chunks_mut(lanes * W))
     {
-        // A partial block repeats its last frequency in the registers left over.
-        let last = w[w.len() - 1];
-        let mut registers = [ln::splat(simd, last); W];
-        for (r, register) in registers.iter_mut().enumerate() {
-            let from = (r * lanes).min(w.len());
-            let part = &w[from..(from + lanes).min(w.len())];
-            if !part.is_empty() {
-                *register = ln::padded(simd, part);
-            }
-        }
+        let registers = block_registers::<S, W>(simd, w);
         solve_block(simd, pass.solver, &mut scratch, registers, out, redo);
     }
 }
@@ -204,9 +195,34 @@ fn solve_block<S: Simd, const W: usize>(
                 out[(from + l) * n_out + o] = ln::complex_lane::<S>(&pair, l);
             }
         }
-        let all = ln::all_lanes(simd, ok[r]);
-        for (l, again) in redo[from..from + count].iter_mut().enumerate() {
-            *again = !(all || ln::lane_ok(simd, ok[r], l));
+    }
+    mark_redo(simd, &ok, redo);
+}
+
+/// One block's frequencies `w` (at most `W` registers of lanes, at least one frequency) in
+/// registers; a partial block repeats its last frequency in the lanes and registers left over.
+#[inline(always)]
+pub(super) fn block_registers<S: Simd, const W: usize>(simd: S, w: &[f64]) -> [S::f64s; W] {
+    let lanes = S::F64_LANES;
+    let mut registers = [ln::splat(simd, w[w.len() - 1]); W];
+    for (r, register) in registers.iter_mut().enumerate() {
+        let from = (r * lanes).min(w.len());
+        let part = &w[from..(from + lanes).min(w.len())];
+        if !part.is_empty() {
+            *register = ln::padded(simd, part);
+        }
+    }
+    registers
+}
+
+/// `redo[f]` set for each frequency of the block whose lane failed a test in `ok` (one mask
+/// per register, `redo` one entry per frequency of the block).
+#[inline(always)]
+pub(super) fn mark_redo<S: Simd, const W: usize>(simd: S, ok: &[S::m64s; W], redo: &mut [bool]) {
+    for (register, redo) in ok.iter().zip(redo.chunks_mut(S::F64_LANES)) {
+        let all = ln::all_lanes(simd, *register);
+        for (l, again) in redo.iter_mut().enumerate() {
+            *again = !(all || ln::lane_ok(simd, *register, l));
         }
     }
 }

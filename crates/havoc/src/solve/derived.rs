@@ -10,7 +10,7 @@ use havoc_core::lanes::{self as ln, CLanes, Simd};
 use havoc_model::plan::Plan;
 use num_complex::Complex64;
 
-use super::batched::{factor_and_solve, WIDE};
+use super::batched::{block_registers, factor_and_solve, mark_redo, WIDE};
 use crate::solver::{SolveError, Solver};
 
 /// A right-hand side made from each frequency's solution x: b(ω) = kb + iω cb − D(ω) x, with
@@ -164,15 +164,7 @@ fn derived_walk<S: Simd, const W: usize>(simd: S, pass: DerivedPass<'_>) {
         .zip(pass.redo.chunks_mut(lanes * W))
     {
         let count = w.len();
-        // A partial block repeats its last frequency in the registers left over.
-        let mut registers = [ln::splat(simd, w[count - 1]); W];
-        for (r, register) in registers.iter_mut().enumerate() {
-            let from = (r * lanes).min(count);
-            let part = &w[from..(from + lanes).min(count)];
-            if !part.is_empty() {
-                *register = ln::padded(simd, part);
-            }
-        }
+        let registers = block_registers::<S, W>(simd, w);
         let mut w2 = registers;
         for r in 0..W {
             w2[r] = ln::mul(simd, registers[r], registers[r]);
@@ -229,12 +221,7 @@ fn derived_walk<S: Simd, const W: usize>(simd: S, pass: DerivedPass<'_>) {
             }
             write_lanes(&b, plan, out, (1 + p) * n, count);
         }
-        for (register, redo) in ok.iter().zip(redo.chunks_mut(lanes)) {
-            let all = ln::all_lanes(simd, *register);
-            for (l, again) in redo.iter_mut().enumerate() {
-                *again = !(all || ln::lane_ok(simd, *register, l));
-            }
-        }
+        mark_redo(simd, &ok, redo);
     }
 }
 
