@@ -289,9 +289,6 @@ impl Solver {
         }
         if !self.factor(omega) {
             self.fallbacks += 1;
-            if self.entries_overflow(omega) {
-                return Err(SolveError::NotFinite { freq_hz });
-            }
             return self.solve_pivoted(omega, x);
         }
         let n = self.n();
@@ -372,9 +369,13 @@ impl Solver {
         z_norm * hager_inverse_norm(n, |v| self.substitute(general, v))
     }
 
-    /// The solve when a pivot of the plan is unsafe: [`Solver::solve_dense`] up to
+    /// The solve when a pivot of the plan is unsafe (none where an entry of Z(ω) overflows its
+    /// square: see [`Solver::entries_overflow`]): [`Solver::solve_dense`] up to
     /// [`DENSE_FALLBACK_MAX_DOFS`], a sparse LU with partial pivoting above.
     fn solve_pivoted(&self, omega: f64, x: &mut [Complex64]) -> Result<(), SolveError> {
+        if self.entries_overflow(omega) {
+            return Err(SolveError::not_finite_at(omega));
+        }
         if self.n() <= DENSE_FALLBACK_MAX_DOFS {
             return self.solve_dense(omega, x);
         }
