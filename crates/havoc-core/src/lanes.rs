@@ -168,6 +168,30 @@ pub fn complex_lane<S: Simd>(pair: &[S::f64s; 2], l: usize) -> crate::Complex64 
     crate::Complex64::new(values[2 * c], values[2 * c + 1])
 }
 
+/// The first `count` lanes of values [`CLanes::interleaved`] into every `stride`-th value
+/// of `out`, lane l at `out[l * stride]`: a full register in a loop the compiler unrolls,
+/// each lane's place in the pair folded.
+///
+/// # Panics
+/// If `out` is too short for the lanes.
+#[inline(always)]
+pub fn store_strided<S: Simd>(
+    pair: &[S::f64s; 2],
+    out: &mut [crate::Complex64],
+    stride: usize,
+    count: usize,
+) {
+    if count == S::F64_LANES {
+        for l in 0..S::F64_LANES {
+            out[l * stride] = complex_lane::<S>(pair, l);
+        }
+    } else {
+        for l in 0..count {
+            out[l * stride] = complex_lane::<S>(pair, l);
+        }
+    }
+}
+
 /// Where lane `l` sits among the complex values of [`CLanes::interleaved`]:
 /// pulp interleaves two registers in unpack order on x86-64-v3/v4 (lanes 0,
 /// 2, 4, … then 1, 3, 5, …), sequentially elsewhere (the two agree up to two

@@ -13,6 +13,7 @@ use havoc_core::lanes::pulp::WithSimd;
 use havoc_core::lanes::{self as ln, CLanes, Simd};
 use num_complex::Complex64;
 
+use super::program::{FIRST, FRESH_DIAG, FRESH_LAST, FRESH_Y, NOT_PLAIN, SCALED};
 use crate::solver::{SolveError, Solver};
 
 impl Solver {
@@ -80,7 +81,6 @@ pub(super) const WIDE: usize = 2;
 struct Scratch<S: Simd, const W: usize> {
     a: Vec<[CLanes<S>; W]>,
     y: Vec<[CLanes<S>; W]>,
-    outputs: Vec<[CLanes<S>; W]>,
 }
 
 impl WithSimd for Pass<'_> {
@@ -100,7 +100,6 @@ fn walk<S: Simd, const W: usize>(simd: S, pass: Pass<'_>) {
     let mut scratch = Scratch::<S, W> {
         a: vec![zero; slots],
         y: vec![zero; n],
-        outputs: vec![zero; pass.n_out],
     };
     let lanes = S::F64_LANES;
     for ((w, out), redo) in pass
@@ -127,73 +126,79 @@ fn solve_block<S: Simd, const W: usize>(
     redo: &mut [bool],
 ) {
     let terms = s.terms();
-    let Scratch { a, y, outputs } = scratch;
+    let Scratch { a, y } = scratch;
     let mut ok = factor_and_solve(simd, s, a, y, None, w);
     let infinity = ln::splat(simd, f64::INFINITY);
-    let n_out = outputs.len();
+    let n_out = terms.plain.len();
     let sys = s.system();
-    for value in outputs.iter_mut() {
-        *value = [CLanes::zero(simd); W];
-    }
-    // Each output term's row·x + offset, added to its output times (iω)^power.
-    for (t, &o) in sys.term_output.iter().enumerate() {
-        // The first coefficient's product (a unit one copies), then the rest added: the values
-        // of adding them all to zero, up to the sign of a zero.
-        let (mut value, rest) = match terms.term(t) {
-            [] => ([CLanes::zero(simd); W], &[][..]),
-            [(k, coefficient), rest @ ..] => {
-                let yk = y[*k as usize];
-                let mut value = yk;
-                if *coefficient != 1.0 {
-                    for r in 0..W {
-                        value[r] = CLanes::scaled(simd, &yk[r], *coefficient);
-                    }
-                }
-                (value, rest)
-            }
-        };
-        for &(k, coefficient) in rest {
-            let yk = y[k as usize];
-            for r in 0..W {
-                value[r].add_scaled(simd, &yk[r], coefficient);
-            }
-        }
-        // The offset of a motion relative to the input, last as in the scalar solve.
-        let offset = sys.term_offsets[t];
-        if offset != 0.0 {
-            for v in value.iter_mut() {
-                v.add_real(simd, offset);
-            }
-        }
-        let power = sys.term_power[t];
-        let target = &mut outputs[o];
-        for r in 0..W {
-            target[r].add_jw_power(simd, &value[r], w[r], power);
-        }
-    }
-    // An output that is not finite (or whose |·|² overflows) sends its lane to the scalar
-    // path, which solves it again and reports.
-    for value in outputs.iter() {
-        for r in 0..W {
-            ok[r] = simd.and_m64s(
-                ok[r],
-                simd.less_than_f64s(value[r].norm_sqr(simd), infinity),
-            );
-        }
-    }
     let lanes = S::F64_LANES;
     let frequencies = redo.len();
-    for r in 0..W {
-        let from = r * lanes;
-        if from >= frequencies {
-            break;
-        }
-        let count = lanes.min(frequencies - from);
-        for (o, value) in outputs.iter().enumerate() {
-            let pair = value[r].interleaved(simd);
-            for l in 0..count {
-                out[(from + l) * n_out + o] = ln::complex_lane::<S>(&pair, l);
+    for (o, &plain) in terms.plain.iter().enumerate() {
+        let output = if plain != NOT_PLAIN {
+            // A DOF itself, tested finite with the others.
+            y[plain as usize]
+        } else {
+            let mut output = [CLanes::zero(simd); W];
+            let group =
+                terms.output_term_start[o] as usize..terms.output_term_start[o + 1] as usize;
+            // Each output term's row·x + offset, added to its output times (iω)^power.
+            for &t in &terms.output_terms[group] {
+                let t = t as usize;
+                // The first coefficient's product (a unit one copies), then the rest added:
+                // the values of adding them all to zero, up to the sign of a zero.
+                let (mut value, rest) = match terms.term(t) {
+                    [] => ([CLanes::zero(simd); W], &[][..]),
+                    [(k, coefficient), rest @ ..] => {
+                        let yk = y[*k as usize];
+                        let mut value = yk;
+                        if *coefficient != 1.0 {
+                            for r in 0..W {
+                                value[r] = CLanes::scaled(simd, &yk[r], *coefficient);
+                            }
+                        }
+                        (value, rest)
+                    }
+                };
+                for &(k, coefficient) in rest {
+                    let yk = y[k as usize];
+                    for r in 0..W {
+                        value[r].add_scaled(simd, &yk[r], coefficient);
+                    }
+                }
+                // The offset of a motion relative to the input, last as in the scalar solve.
+                let offset = sys.term_offsets[t];
+                if offset != 0.0 {
+                    for v in value.iter_mut() {
+                        v.add_real(simd, offset);
+                    }
+                }
+                let power = sys.term_power[t];
+                for r in 0..W {
+                    output[r].add_jw_power(simd, &value[r], w[r], power);
+                }
             }
+            // An output that is not finite (or whose |·|² overflows) sends its lane to the
+            // scalar path, which solves it again and reports.
+            for r in 0..W {
+                ok[r] = simd.and_m64s(
+                    ok[r],
+                    simd.less_than_f64s(output[r].norm_sqr(simd), infinity),
+                );
+            }
+            output
+        };
+        for (r, value) in output.iter().enumerate() {
+            let from = r * lanes;
+            if from >= frequencies {
+                break;
+            }
+            let count = lanes.min(frequencies - from);
+            ln::store_strided::<S>(
+                &value.interleaved(simd),
+                &mut out[from * n_out + o..],
+                n_out,
+                count,
+            );
         }
     }
     mark_redo(simd, &ok, redo);
@@ -228,9 +233,10 @@ pub(super) fn mark_redo<S: Simd, const W: usize>(simd: S, ok: &[S::m64s; W], red
 }
 
 /// Z(ω) factored in `a` at one block of frequencies `w` and the model's right-hand side
-/// solved into `y` (in the plan's order), in the program's order: column by column, Z's
-/// entries are set where the column's updates first need them, the column is factored and
-/// its forward substitution done, then one backward pass. The lanes whose pivot fails the
+/// solved into `y` (in the plan's order), in the program's order: column by column, the
+/// column is factored and its forward substitution done, then one backward pass. Z's entries
+/// and the right-hand side's are formed by the step that first reads or updates them
+/// ([`FIRST`]): none is stored only to be loaded again. The lanes whose pivot fails the
 /// scalar solver's test, or with a DOF that is not finite, are cleared in the mask returned.
 /// `a` is in the walk's layout ([`LanesProgram`](super::program::LanesProgram), `len`
 /// entries): each multiplier ends in its entry below the diagonal; the pivots do not stay
@@ -250,54 +256,56 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
     // Whether y_k is scaled by 1/d_k (false: it is exactly 0 after the forward sweep).
     let scaled = &s.plan().substitution.scaled;
     let n = s.n();
-    let (zk, zm, zc) = s.slot_values();
     // No closures here: they would not inherit the instruction set `simd` was compiled for.
     let mut w2 = w;
     for r in 0..W {
         w2[r] = ln::mul(simd, w[r], w[r]);
     }
-    let starts = &program.column_start;
-    let below = &lanes.below_start;
-    let mut ok = [ln::all_ok(simd); W];
-    let mut ready = 0;
-    for k in 0..n {
-        // Z(ω) on the columns this one's updates reach, and the right-hand side there: the
-        // plan's slots of column `ready` are its diagonal, then its rows below.
-        let reach = program.ready_before[k] as usize;
-        while ready < reach {
-            let diag = starts[ready] as usize;
-            let slots = diag + 1..starts[ready + 1] as usize;
-            let entry = &mut a[lanes.diag[ready] as usize];
+    // Z(ω)'s next entry in the walk's order of them, formed where the walk first needs it.
+    let z_stream = &terms.z_stream[..];
+    let mut z_next = 0;
+    macro_rules! z_entry {
+        () => {{
+            let [zk, zm, zc] = z_stream[z_next];
+            z_next += 1;
+            let mut value = [CLanes::zero(simd); W];
             for r in 0..W {
-                entry[r] = CLanes::new(
-                    ln::k_minus_xm(simd, zk[diag], zm[diag], w2[r]),
-                    ln::scale(simd, w[r], zc[diag]),
+                value[r] = CLanes::new(
+                    ln::k_minus_xm(simd, zk, zm, w2[r]),
+                    ln::scale(simd, w[r], zc),
                 );
             }
-            for ((entry, (&k_s, &m_s)), &c_s) in a[below[ready] as usize..below[ready + 1] as usize]
-                .iter_mut()
-                .zip(zk[slots.clone()].iter().zip(&zm[slots.clone()]))
-                .zip(&zc[slots])
-            {
-                for r in 0..W {
-                    entry[r] = CLanes::new(
-                        ln::k_minus_xm(simd, k_s, m_s, w2[r]),
-                        ln::scale(simd, w[r], c_s),
-                    );
-                }
-            }
-            let (kb, cb) = terms.rhs[ready];
+            value
+        }};
+    }
+    // The right-hand side's entry at permuted position `k`.
+    macro_rules! rhs_entry {
+        ($k:expr) => {{
+            let (kb, cb) = terms.rhs[$k];
+            let mut value = [CLanes::zero(simd); W];
             for r in 0..W {
-                y[ready][r] = CLanes::new(ln::splat(simd, kb), ln::scale(simd, w[r], cb));
+                value[r] = CLanes::new(ln::splat(simd, kb), ln::scale(simd, w[r], cb));
             }
-            ready += 1;
+            value
+        }};
+    }
+    let mut ok = [ln::all_ok(simd); W];
+    for (k, (step, &[fa, fb, fc])) in lanes.columns.iter().zip(&terms.floors).enumerate() {
+        let column = step.below as usize;
+        let rows = step.rows as usize;
+        // The rows that other rows' updates read unscaled, where no update has stored them.
+        for row in 0..rows.saturating_sub(1) {
+            if lanes.fresh_below[column + row] {
+                a[column + row] = z_entry!();
+            }
         }
-        let column = below[k] as usize;
-        let rows = below[k + 1] as usize - column;
-        let pivot = a[lanes.diag[k] as usize];
+        let pivot = if step.flags & FRESH_DIAG != 0 {
+            z_entry!()
+        } else {
+            a[step.diag as usize]
+        };
         // The column's pivot floor at these frequencies, formed where it is tested (an array
         // of them would be one more stream through memory for a large model).
-        let [fa, fb, fc] = terms.floors[k];
         let mut recip = pivot;
         for r in 0..W {
             let floor = ln::quadratic(simd, fa, fb, fc, w2[r]);
@@ -309,40 +317,86 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
         // The updates use the unscaled column. Rows are taken last first: row a's updates read
         // the unscaled entries of rows b ≤ a only, so each row's entry can be scaled (to l_a,
         // the multiplier itself) as soon as its own updates are done.
-        let targets =
-            &lanes.targets[program.target_start[k] as usize..program.target_start[k + 1] as usize];
-        for row in (0..rows).rev() {
-            let mut l = a[column + row];
+        if rows == 1 {
+            // One row (every column of a chain, most of a tree's): its update reaches the
+            // diagonal of its own column only.
+            let unscaled = if step.flags & FRESH_LAST != 0 {
+                z_entry!()
+            } else {
+                a[column]
+            };
+            let target = lanes.targets[step.targets as usize];
+            let mut value = if target & FIRST != 0 {
+                z_entry!()
+            } else {
+                a[target as usize]
+            };
+            let mut l = unscaled;
+            for r in 0..W {
+                l[r] = l[r].mul(simd, &recip[r]);
+                value[r].sub_mul(simd, &l[r], &unscaled[r]);
+            }
+            a[(target & !FIRST) as usize] = value;
+            a[column] = l;
+        }
+        let mut steps = &lanes.targets[step.targets as usize..];
+        for row in (0..rows).rev().filter(|_| rows > 1) {
+            let unscaled = if row + 1 == rows && step.flags & FRESH_LAST != 0 {
+                z_entry!()
+            } else {
+                a[column + row]
+            };
+            let mut l = unscaled;
             for r in 0..W {
                 l[r] = l[r].mul(simd, &recip[r]);
             }
-            let first = row * (row + 1) / 2;
-            for (b, &target) in targets[first..first + row + 1].iter().enumerate() {
-                let t = a[column + b];
-                let entry = &mut a[target as usize];
+            let (row_steps, rest) = steps.split_at(row + 1);
+            steps = rest;
+            for (b, &target) in row_steps.iter().enumerate() {
+                let t = if b == row { unscaled } else { a[column + b] };
+                let mut value = if target & FIRST != 0 {
+                    z_entry!()
+                } else {
+                    a[target as usize]
+                };
                 for r in 0..W {
-                    entry[r].sub_mul(simd, &l[r], &t[r]);
+                    value[r].sub_mul(simd, &l[r], &t[r]);
                 }
+                a[(target & !FIRST) as usize] = value;
             }
             a[column + row] = l;
         }
         // L y = b: column k's share, now that y_k and the column are final; then y_k ← y_k/d_k.
-        let yk = y[k];
-        for &[i, entry] in
-            &lanes.forward[program.forward_start[k] as usize..program.forward_start[k + 1] as usize]
-        {
-            let l = a[entry as usize];
-            let target = &mut y[i as usize];
-            for r in 0..W {
-                target[r].sub_mul(simd, &l[r], &yk[r]);
+        // A y_k that is not scaled is exactly 0 (no right-hand side or update reaches it).
+        if step.flags & SCALED != 0 {
+            let yk = if step.flags & FRESH_Y != 0 {
+                rhs_entry!(k)
+            } else {
+                y[k]
+            };
+            let forward = &lanes.forward[step.forward as usize..][..rows];
+            for (&i, l) in forward.iter().zip(&a[column..column + rows]) {
+                let i_entry = (i & !FIRST) as usize;
+                let mut target = if i & FIRST != 0 {
+                    rhs_entry!(i_entry)
+                } else {
+                    y[i_entry]
+                };
+                for r in 0..W {
+                    target[r].sub_mul(simd, &l[r], &yk[r]);
+                }
+                y[i_entry] = target;
             }
-        }
-        if scaled[k] {
             for r in 0..W {
-                y[k][r].mul_assign(simd, &recip[r]);
+                y[k][r] = yk[r].mul(simd, &recip[r]);
             }
         }
     }
+    debug_assert_eq!(
+        z_next,
+        z_stream.len(),
+        "the walk forms every entry of the stream"
+    );
     // Lᵀ x = y, in the plan's order, k from the last DOF down: y_k's updates summed in
     // registers, then y_k is final and tested while it is at hand (not in one more pass over
     // y, which a large model reads from memory). As the scalar solve, every DOF must be
@@ -351,7 +405,11 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
     let infinity = ln::splat(simd, f64::INFINITY);
     for (j, group) in lanes.backward_start.windows(2).enumerate() {
         let k = n - 1 - j;
-        let mut target = y[k];
+        let mut target = if scaled[k] {
+            y[k]
+        } else {
+            [CLanes::zero(simd); W]
+        };
         for &[i, entry] in &lanes.backward[group[0] as usize..group[1] as usize] {
             let (yi, l) = (y[i as usize], a[entry as usize]);
             for r in 0..W {

@@ -15,9 +15,6 @@ pub(crate) struct Program {
     /// Column c's slots are `column_start[c]..column_start[c + 1]`: its diagonal, then the
     /// rows below it in ascending order (the plan lays them out so).
     pub column_start: Vec<u32>,
-    /// Before column k is eliminated, columns up to (not including) `ready_before[k]` must
-    /// hold Z's entries: k's own and every column its updates reach.
-    pub ready_before: Vec<u32>,
     /// Column k's updates are `targets[target_start[k]..target_start[k + 1]]`: for its a-th
     /// row below the diagonal and each b ≤ a, the slot of (row a, row b), which loses
     /// l_a · (column k's entry b).
@@ -46,15 +43,19 @@ pub(crate) struct Program {
 pub(crate) struct LanesProgram {
     /// Entries of the walk's factor: the plan's off-diagonal slots, then the ring.
     pub len: usize,
-    /// Column k's diagonal entry.
-    pub diag: Vec<u32>,
-    /// Column k's rows below the diagonal are `below_start[k]..below_start[k + 1]`, in the
-    /// plan's order of its slots.
-    pub below_start: Vec<u32>,
-    /// [`Program::targets`] in this layout.
+    /// Column k's step.
+    pub columns: Vec<ColumnStep>,
+    /// The updates, column by column (from [`ColumnStep::targets`]) in the walk's order: the
+    /// column's rows below the diagonal from the last up, and for row a each b ≤ a, the entry
+    /// of (row a, row b), with [`FIRST`] where the update is the first to reach it.
     pub targets: Vec<u32>,
-    /// [`Program::forward`] in this layout.
-    pub forward: Vec<[u32; 2]>,
+    /// The plan's slots whose Z(ω) entries the walk forms, in the order it forms them (see
+    /// [`SystemTerms::z_stream`]).
+    pub z_order: Vec<u32>,
+    /// [`Program::forward`]'s i of y_i −= l y_k, column by column (from
+    /// [`ColumnStep::forward`], one per row below the diagonal, whose l each takes in
+    /// turn), with [`FIRST`] where the update is the first to reach y_i.
+    pub forward: Vec<u32>,
     /// The backward updates, k from the last DOF down: y_{n−1−j}'s are
     /// `backward[backward_start[j]..backward_start[j + 1]]`, (i, entry) for y_k −= l y_i,
     /// each y_i already final; y_k is final after its own.
@@ -64,7 +65,50 @@ pub(crate) struct LanesProgram {
     /// Each plan slot's entry in this layout (for a diagonal slot its ring position, which
     /// holds the pivot only until the column is factored).
     pub entry_of_slot: Vec<u32>,
+    /// Whether an entry below the diagonal is updated by no earlier column (indexed as the
+    /// entries): its value before scaling is Z(ω)'s entry.
+    pub fresh_below: Vec<bool>,
 }
+
+/// One column's step of the batched walk: where its entries and steps sit, and which of its
+/// values it forms itself.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ColumnStep {
+    /// Its first entry below the diagonal; the others follow, in the plan's order.
+    pub below: u32,
+    /// Its rows below the diagonal.
+    pub rows: u32,
+    /// Its first update in [`LanesProgram::targets`] (rows · (rows + 1) / 2 of them).
+    pub targets: u32,
+    /// Its first forward update in [`LanesProgram::forward`] (`rows` of them where y_k is
+    /// scaled, none where it is exactly 0).
+    pub forward: u32,
+    /// Its diagonal's entry in the ring.
+    pub diag: u32,
+    /// [`FRESH_DIAG`], [`FRESH_LAST`], [`FRESH_Y`], [`SCALED`].
+    pub flags: u32,
+}
+
+/// In [`ColumnStep::flags`]: no earlier column updates the diagonal, so the pivot is Z(ω)'s
+/// entry itself, formed where it is read instead of stored and loaded.
+pub(crate) const FRESH_DIAG: u32 = 1;
+/// In [`ColumnStep::flags`]: no earlier column updates the last row's entry.
+pub(crate) const FRESH_LAST: u32 = 2;
+/// In [`ColumnStep::flags`]: no earlier forward update reaches y_k, which is the right-hand
+/// side's entry at the column.
+pub(crate) const FRESH_Y: u32 = 4;
+/// In [`ColumnStep::flags`]: y_k can be nonzero after the forward sweep and is scaled by
+/// 1/d_k (without, it is exactly 0 and the column has no forward updates).
+pub(crate) const SCALED: u32 = 8;
+
+/// In [`SystemTerms::plain`]: the output combines terms.
+pub(crate) const NOT_PLAIN: u32 = u32::MAX;
+
+/// In [`LanesProgram::targets`] and the `i` of [`LanesProgram::forward`]: the step is the
+/// first to reach its entry, which it sets to Z(ω)'s entry (the right-hand side's) less the
+/// update instead of updating a value set up beforehand: Z's entries are formed where they
+/// are first needed, never stored only to be loaded again.
+pub(crate) const FIRST: u32 = 1 << 31;
 
 /// What the batched walk reads of one parameter set's system besides the matrices' slots.
 #[derive(Clone, Debug)]
@@ -84,25 +128,56 @@ pub(crate) struct SystemTerms {
     /// the generated kernels' floors). A bound can only make the pivot test stricter, and a
     /// lane that fails it is solved again by the scalar path, which tests the exact scale.
     pub floors: Vec<[f64; 3]>,
+    /// Output o's terms are `output_terms[output_term_start[o]..output_term_start[o + 1]]`,
+    /// in the order of the system's terms.
+    pub output_term_start: Vec<u32>,
+    /// See `output_term_start`.
+    pub output_terms: Vec<u32>,
+    /// Output o is the DOF at permuted position `plain[o]` itself (one term, a unit
+    /// coefficient, no offset, no power of iω), or [`NOT_PLAIN`]: copied, not combined.
+    pub plain: Vec<u32>,
+    /// (K, M, C) of the slots [`LanesProgram::z_order`] names, in that order: the batched
+    /// walk reads Z(ω)'s entries from one stream instead of three arrays through indices.
+    pub z_stream: Vec<[f64; 3]>,
 }
 
 impl SystemTerms {
     /// The terms of `sys` in `plan`'s order; `slot_kmc` is K, M and C on the plan's slots.
-    pub fn new(plan: &Plan, sys: &Evaluated, slot_kmc: (&[f64], &[f64], &[f64])) -> SystemTerms {
+    pub fn new(
+        plan: &Plan,
+        program: &Program,
+        sys: &Evaluated,
+        slot_kmc: (&[f64], &[f64], &[f64]),
+    ) -> SystemTerms {
         let mut terms = SystemTerms {
             rhs: Vec::new(),
             output_start: Vec::new(),
             outputs: Vec::new(),
             floors: Vec::new(),
+            output_term_start: Vec::new(),
+            output_terms: Vec::new(),
+            plain: Vec::new(),
+            z_stream: Vec::new(),
         };
-        terms.fill(plan, sys, slot_kmc);
+        terms.fill(plan, program, sys, slot_kmc);
         terms
     }
 
     /// [`SystemTerms::new`] in the allocations these terms have.
-    pub fn fill(&mut self, plan: &Plan, sys: &Evaluated, slot_kmc: (&[f64], &[f64], &[f64])) {
+    pub fn fill(
+        &mut self,
+        plan: &Plan,
+        program: &Program,
+        sys: &Evaluated,
+        slot_kmc: (&[f64], &[f64], &[f64]),
+    ) {
         let n = plan.n;
         let (zk, zm, zc) = slot_kmc;
+        self.z_stream.clear();
+        self.z_stream.extend(program.lanes.z_order.iter().map(|&s| {
+            let s = s as usize;
+            [zk[s], zm[s], zc[s]]
+        }));
         let tolerance = havoc_core::PIVOT_TOLERANCE_SQ;
         self.floors.clear();
         self.floors.extend((0..n).map(|k| {
@@ -131,6 +206,37 @@ impl SystemTerms {
             }
             self.output_start.push(self.outputs.len() as u32);
         }
+        self.output_terms.clear();
+        self.output_terms.extend(0..sys.term_output.len() as u32);
+        self.output_terms
+            .sort_unstable_by_key(|&t| (sys.term_output[t as usize], t));
+        self.output_term_start.clear();
+        self.plain.clear();
+        let mut next = 0;
+        for o in 0..sys.n_outputs {
+            self.output_term_start.push(next as u32);
+            let first = next;
+            while next < self.output_terms.len()
+                && sys.term_output[self.output_terms[next] as usize] == o
+            {
+                next += 1;
+            }
+            let plain = match self.output_terms[first..next] {
+                [t] => match *self.term(t as usize) {
+                    [(k, coefficient)]
+                        if coefficient == 1.0
+                            && sys.term_offsets[t as usize] == 0.0
+                            && sys.term_power[t as usize] == 0 =>
+                    {
+                        k
+                    }
+                    _ => NOT_PLAIN,
+                },
+                _ => NOT_PLAIN,
+            };
+            self.plain.push(plain);
+        }
+        self.output_term_start.push(self.output_terms.len() as u32);
     }
 
     /// Output term t's nonzero coefficients.
@@ -162,13 +268,6 @@ impl Program {
             column_start.push(index(plan.diag[k]));
         }
         column_start.push(index(plan.slots.len()));
-        let mut ready_before = Vec::with_capacity(n);
-        let mut reach = 0;
-        for (k, column) in plan.columns.iter().enumerate() {
-            let deepest = column.last().map_or(k, |&(i, _)| i);
-            reach = reach.max(deepest + 1);
-            ready_before.push(index(reach));
-        }
         let mut target_start = vec![0];
         let mut targets = Vec::new();
         for updates in &plan.updates {
@@ -189,10 +288,9 @@ impl Program {
             .iter()
             .map(|&(k, i, s)| [index(k), index(i), index(s)])
             .collect();
-        let lanes = LanesProgram::new(plan, &ready_before, &targets, &forward, &backward);
+        let lanes = LanesProgram::new(plan, &forward, &backward);
         Program {
             column_start,
-            ready_before,
             target_start,
             targets,
             forward_start,
@@ -205,42 +303,41 @@ impl Program {
 
 impl LanesProgram {
     /// The layout of `plan`'s slots for the program's steps (`targets`, `forward`,
-    /// `backward` in the plan's slots; `ready_before` as [`Program::ready_before`]).
-    fn new(
-        plan: &Plan,
-        ready_before: &[u32],
-        targets: &[u32],
-        forward: &[[u32; 2]],
-        backward: &[[u32; 3]],
-    ) -> LanesProgram {
+    /// `backward` in the plan's slots).
+    fn new(plan: &Plan, forward: &[[u32; 2]], backward: &[[u32; 3]]) -> LanesProgram {
         let n = plan.n;
         let index = |i: usize| u32::try_from(i).expect("the plan's indices fit 32 bits");
-        // Column c's diagonal is set up before column `set_at(c)` (the first whose
-        // `ready_before` passes c) and read last at column c; the ring must not give c's
-        // position to a later column before then: ring − 1 ≥ c − set_at(c) for every c.
-        let mut ring = 1;
-        let mut set_at = 0;
-        for c in 0..n {
-            while ready_before[set_at] as usize <= c {
-                set_at += 1;
+        // Column c's diagonal is first written by the first column whose update reaches it
+        // (a diagonal no update reaches is formed where it is read, never stored) and read
+        // last at column c; the ring must not give c's position to a later column before
+        // then: ring − 1 ≥ c − first_update(c) for every c.
+        let mut first_update = vec![usize::MAX; n];
+        for (j, column) in plan.columns.iter().enumerate() {
+            for &(i, _) in column {
+                first_update[i] = first_update[i].min(j);
             }
-            ring = ring.max(c - set_at + 1);
         }
+        let ring = (0..n)
+            .filter(|&c| first_update[c] != usize::MAX)
+            .map(|c| c - first_update[c] + 1)
+            .max()
+            .unwrap_or(1);
         let below = plan.slots.len() - n;
         let mut entry_of_slot = vec![0; plan.slots.len()];
-        let mut below_start = Vec::with_capacity(n + 1);
-        let mut diag = Vec::with_capacity(n);
+        let mut below_start = Vec::with_capacity(n);
         let mut next = 0;
         for k in 0..n {
-            below_start.push(index(next));
-            diag.push(index(below + k % ring));
+            below_start.push(next);
             entry_of_slot[plan.diag[k]] = index(below + k % ring);
             for &(_, s) in &plan.columns[k] {
                 entry_of_slot[s] = index(next);
                 next += 1;
             }
         }
-        below_start.push(index(next));
+        assert!(
+            below + n < FIRST as usize && n < FIRST as usize,
+            "the walk's entries leave the flag's bit free"
+        );
         let entry = |s: u32| entry_of_slot[s as usize];
         let mut backward_start = Vec::with_capacity(n + 1);
         let mut grouped = Vec::with_capacity(backward.len());
@@ -256,15 +353,97 @@ impl LanesProgram {
             steps.next().is_none(),
             "the plan's backward updates run k from n - 1 down, grouped by k"
         );
+        // The plan's slots and y's entries reached by some earlier step, in the walk's order.
+        let mut touched = vec![false; plan.slots.len()];
+        for updates in &plan.updates {
+            for (_, row_updates) in updates {
+                for &(s, _) in row_updates {
+                    touched[s] = true;
+                }
+            }
+        }
+        let fresh = |s: usize| !touched[s];
+        // The walk's order, column by column: the rows other rows read unscaled that no
+        // update stores, the pivot, then rows from the last up, each its own entry (the last
+        // row only) and its updates' first reaches.
+        let mut reached = vec![false; plan.slots.len()];
+        let mut targets = Vec::new();
+        let mut z_order = Vec::new();
+        for (k, updates) in plan.updates.iter().enumerate() {
+            let column = &plan.columns[k];
+            let rows = column.len();
+            for &(_, s) in column.iter().take(rows.saturating_sub(1)) {
+                if fresh(s) {
+                    z_order.push(index(s));
+                }
+            }
+            if fresh(plan.diag[k]) {
+                z_order.push(index(plan.diag[k]));
+            }
+            for (a, (_, row_updates)) in updates.iter().enumerate().rev() {
+                if a + 1 == rows && fresh(column[a].1) {
+                    z_order.push(index(column[a].1));
+                }
+                for &(s, _) in row_updates {
+                    let first = !std::mem::replace(&mut reached[s], true);
+                    if first {
+                        z_order.push(index(s));
+                    }
+                    targets.push(entry(index(s)) | if first { FIRST } else { 0 });
+                }
+            }
+        }
+        let mut fresh_y = vec![true; n];
+        let forward = forward
+            .iter()
+            .map(|&[i, _]| {
+                let first = std::mem::replace(&mut fresh_y[i as usize], false);
+                i | if first { FIRST } else { 0 }
+            })
+            .collect();
+        let mut fresh_below = Vec::with_capacity(below);
+        for column in &plan.columns {
+            fresh_below.extend(column.iter().map(|&(_, s)| fresh(s)));
+        }
+        let scaled = &plan.substitution.scaled;
+        let (mut first_target, mut first_forward) = (0, 0);
+        let columns = (0..n)
+            .map(|k| {
+                let rows = plan.columns[k].len();
+                let flag = |set: bool, flag: u32| if set { flag } else { 0 };
+                let step = ColumnStep {
+                    below: index(below_start[k]),
+                    rows: index(rows),
+                    targets: index(first_target),
+                    forward: index(first_forward),
+                    diag: entry_of_slot[plan.diag[k]],
+                    flags: flag(fresh(plan.diag[k]), FRESH_DIAG)
+                        | flag(
+                            plan.columns[k].last().is_some_and(|&(_, s)| fresh(s)),
+                            FRESH_LAST,
+                        )
+                        | flag(fresh_y[k], FRESH_Y)
+                        | flag(scaled[k], SCALED),
+                };
+                first_target += rows * (rows + 1) / 2;
+                first_forward += plan.substitution.forward[k].len();
+                assert!(
+                    plan.substitution.forward[k].len() == if scaled[k] { rows } else { 0 },
+                    "a column forward-substitutes each row where y_k is scaled"
+                );
+                step
+            })
+            .collect();
         LanesProgram {
             len: below + ring.min(n),
-            diag,
-            below_start,
-            targets: targets.iter().map(|&s| entry(s)).collect(),
-            forward: forward.iter().map(|&[i, s]| [i, entry(s)]).collect(),
+            columns,
+            targets,
+            forward,
             backward_start,
             backward: grouped,
             entry_of_slot,
+            fresh_below,
+            z_order,
         }
     }
 }
@@ -300,40 +479,96 @@ mod tests {
         Plan::for_equations(&havoc_model::derive(&model))
     }
 
-    /// Walks the program's steps as the batched walk does, keeping which column each ring
-    /// position holds: every diagonal the walk updates or reads is its own column's, and the
-    /// entries below the diagonal are the plan's slots in column order. Returns the ring's
-    /// length.
+    /// Walks the program's steps as the batched walk does, keeping which plan slot each entry
+    /// holds and whether it is scaled yet: every entry the walk reads holds the slot the plan
+    /// reads there (an updated diagonal its own column's, in a ring that never gives a live
+    /// one away), every entry set from Z(ω) takes the next of the stream and is one no
+    /// earlier step reached, the unscaled rows the updates read are not scaled yet, and the
+    /// backward pass reads multipliers. Returns the ring's length.
     fn check_layout(plan: &Plan) -> usize {
         let p = Program::new(plan);
         let (n, lanes) = (plan.n, &p.lanes);
         let below = plan.slots.len() - n;
         let ring = lanes.len - below;
-        let column_of_diagonal: std::collections::HashMap<usize, usize> =
-            plan.diag.iter().enumerate().map(|(k, &d)| (d, k)).collect();
-        let mut holder = vec![usize::MAX; lanes.len];
-        let mut ready = 0;
-        for k in 0..n {
-            while ready < p.ready_before[k] as usize {
-                holder[lanes.diag[ready] as usize] = ready;
-                ready += 1;
-            }
-            assert_eq!(holder[lanes.diag[k] as usize], k, "column {k}'s pivot");
-            let steps = p.target_start[k] as usize..p.target_start[k + 1] as usize;
-            for (&slot, &entry) in p.targets[steps.clone()].iter().zip(&lanes.targets[steps]) {
-                match column_of_diagonal.get(&(slot as usize)) {
-                    Some(&c) => assert_eq!(holder[entry as usize], c, "column {c}'s diagonal"),
-                    None => assert_eq!(entry, lanes.entry_of_slot[slot as usize]),
+        let mut holder: Vec<Option<(usize, bool)>> = vec![None; lanes.len];
+        let mut z = lanes.z_order.iter().map(|&s| s as usize);
+        let mut y_set = vec![false; n];
+        let mut formed = std::collections::HashSet::new();
+        let mut form = |slot: usize, z: &mut dyn Iterator<Item = usize>| {
+            assert_eq!(z.next(), Some(slot), "Z's stream in the walk's order");
+            assert!(formed.insert(slot), "slot {slot} formed twice");
+        };
+        for (k, step) in lanes.columns.iter().enumerate() {
+            let (column, rows) = (step.below as usize, step.rows as usize);
+            let slots: Vec<usize> = plan.columns[k].iter().map(|&(_, s)| s).collect();
+            let entries: Vec<u32> = slots.iter().map(|&s| lanes.entry_of_slot[s]).collect();
+            let layout: Vec<u32> = (step.below..step.below + step.rows).collect();
+            assert_eq!(entries, layout, "column {k}'s rows below the diagonal");
+            for row in 0..rows.saturating_sub(1) {
+                if lanes.fresh_below[column + row] {
+                    form(slots[row], &mut z);
+                    holder[column + row] = Some((slots[row], false));
                 }
             }
+            if step.flags & FRESH_DIAG != 0 {
+                form(plan.diag[k], &mut z);
+            } else {
+                assert_eq!(
+                    holder[step.diag as usize],
+                    Some((plan.diag[k], false)),
+                    "column {k}'s pivot"
+                );
+            }
+            let mut targets = lanes.targets[step.targets as usize..].iter();
+            for row in (0..rows).rev() {
+                if row + 1 == rows && step.flags & FRESH_LAST != 0 {
+                    form(slots[row], &mut z);
+                } else {
+                    assert_eq!(holder[column + row], Some((slots[row], false)), "row {row}");
+                }
+                for (b, &(slot, _)) in plan.updates[k][row].1.iter().enumerate() {
+                    let target = *targets.next().expect("an update per (a, b ≤ a)");
+                    let entry = (target & !FIRST) as usize;
+                    if b < row {
+                        assert_eq!(holder[column + b], Some((slots[b], false)), "unscaled b");
+                    }
+                    if target & FIRST != 0 {
+                        form(slot, &mut z);
+                    } else {
+                        assert_eq!(holder[entry], Some((slot, false)), "update of {slot}");
+                    }
+                    assert_eq!(lanes.entry_of_slot[slot] as usize, entry);
+                    holder[entry] = Some((slot, false));
+                }
+                holder[column + row] = Some((slots[row], true));
+            }
+            if step.flags & SCALED != 0 {
+                assert_eq!(step.flags & FRESH_Y != 0, !y_set[k], "y_{k} formed once");
+                y_set[k] = true;
+                let forward = &lanes.forward[step.forward as usize..][..rows];
+                for (&i, &(row_i, _)) in forward.iter().zip(&plan.columns[k]) {
+                    assert_eq!((i & !FIRST) as usize, row_i);
+                    assert_eq!(i & FIRST != 0, !y_set[row_i], "y_{row_i} formed once");
+                    y_set[row_i] = true;
+                }
+            } else {
+                assert!(!y_set[k] && step.flags & FRESH_Y != 0, "y_{k} is exactly 0");
+            }
         }
-        for k in 0..n {
-            let rows: Vec<u32> = (lanes.below_start[k]..lanes.below_start[k + 1]).collect();
-            let slots: Vec<u32> = plan.columns[k]
-                .iter()
-                .map(|&(_, s)| lanes.entry_of_slot[s])
-                .collect();
-            assert_eq!(rows, slots, "column {k}'s rows below the diagonal");
+        assert_eq!(z.next(), None, "the walk forms every entry of Z's stream");
+        for (j, group) in lanes.backward_start.windows(2).enumerate() {
+            let k = n - 1 - j;
+            for &[i, entry] in &lanes.backward[group[0] as usize..group[1] as usize] {
+                let slot = plan.columns[k]
+                    .iter()
+                    .find(|&&(row, _)| row == i as usize)
+                    .map(|&(_, s)| s);
+                assert_eq!(
+                    holder[entry as usize],
+                    slot.map(|s| (s, true)),
+                    "l of y_{k}"
+                );
+            }
         }
         ring
     }

@@ -99,7 +99,7 @@ impl Solver {
         let (m, c, k) = (gather(&system.m), gather(&system.c), gather(&system.k));
         let slots = plan.slots.len();
         Solver {
-            terms: SystemTerms::new(&plan, &system, (&k, &m, &c)),
+            terms: SystemTerms::new(&plan, &program, &system, (&k, &m, &c)),
             program,
             system,
             m,
@@ -129,8 +129,12 @@ impl Solver {
                 *value = mat.at(plan.order[r], plan.order[c]);
             }
         }
-        self.terms
-            .fill(plan, &self.system, (&self.k, &self.m, &self.c));
+        self.terms.fill(
+            plan,
+            &self.program,
+            &self.system,
+            (&self.k, &self.m, &self.c),
+        );
         self.fallbacks = 0;
     }
 
