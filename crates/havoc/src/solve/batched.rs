@@ -13,7 +13,7 @@ use havoc_core::lanes::pulp::WithSimd;
 use havoc_core::lanes::{self as ln, CLanes, Simd};
 use num_complex::Complex64;
 
-use super::program::{FIRST, FRESH_DIAG, FRESH_LAST, FRESH_Y, NOT_PLAIN, SCALED};
+use super::program::{BACKWARD_ALL, FIRST, FRESH_DIAG, FRESH_LAST, FRESH_Y, NOT_PLAIN, SCALED};
 use crate::solver::{SolveError, Solver};
 
 impl Solver {
@@ -253,9 +253,6 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
 ) -> [S::m64s; W] {
     let (program, terms) = (s.program(), s.terms());
     let lanes = &program.lanes;
-    // Whether y_k is scaled by 1/d_k (false: it is exactly 0 after the forward sweep).
-    let scaled = &s.plan().substitution.scaled;
-    let n = s.n();
     // No closures here: they would not inherit the instruction set `simd` was compiled for.
     let mut w2 = w;
     for r in 0..W {
@@ -403,26 +400,40 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
     // finite, not only those the outputs combine (|x|² overflowing sends a finite lane to it
     // as well).
     let infinity = ln::splat(simd, f64::INFINITY);
-    for (j, group) in lanes.backward_start.windows(2).enumerate() {
-        let k = n - 1 - j;
-        let mut target = if scaled[k] {
+    // Σ |x_k|² per lane: infinite or NaN exactly where some |x_k|² is (or where the sum of
+    // finite ones overflows, a lane the scalar path then solves as well), in one add per DOF.
+    let mut magnitude = [ln::splat(simd, 0.0); W];
+    for (k, step) in lanes.columns.iter().enumerate().rev() {
+        let mut target = if step.flags & SCALED != 0 {
             y[k]
         } else {
             [CLanes::zero(simd); W]
         };
-        for &[i, entry] in &lanes.backward[group[0] as usize..group[1] as usize] {
-            let (yi, l) = (y[i as usize], a[entry as usize]);
-            for r in 0..W {
-                target[r].sub_mul(simd, &l[r], &yi[r]);
+        if step.flags & BACKWARD_ALL != 0 {
+            let column = step.below as usize..(step.below + step.rows) as usize;
+            for (l, &i) in a[column.clone()].iter().zip(&lanes.row_of[column]) {
+                let yi = y[i as usize];
+                for r in 0..W {
+                    target[r].sub_mul(simd, &l[r], &yi[r]);
+                }
+            }
+        } else {
+            for &[i, entry] in
+                &lanes.backward[step.backward as usize..][..step.backward_len as usize]
+            {
+                let (yi, l) = (y[i as usize], a[entry as usize]);
+                for r in 0..W {
+                    target[r].sub_mul(simd, &l[r], &yi[r]);
+                }
             }
         }
         y[k] = target;
         for r in 0..W {
-            ok[r] = simd.and_m64s(
-                ok[r],
-                simd.less_than_f64s(target[r].norm_sqr(simd), infinity),
-            );
+            magnitude[r] = simd.add_f64s(magnitude[r], target[r].norm_sqr(simd));
         }
+    }
+    for r in 0..W {
+        ok[r] = simd.and_m64s(ok[r], simd.less_than_f64s(magnitude[r], infinity));
     }
     ok
 }

@@ -56,12 +56,13 @@ pub(crate) struct LanesProgram {
     /// [`ColumnStep::forward`], one per row below the diagonal, whose l each takes in
     /// turn), with [`FIRST`] where the update is the first to reach y_i.
     pub forward: Vec<u32>,
-    /// The backward updates, k from the last DOF down: y_{n−1−j}'s are
-    /// `backward[backward_start[j]..backward_start[j + 1]]`, (i, entry) for y_k −= l y_i,
-    /// each y_i already final; y_k is final after its own.
-    pub backward_start: Vec<u32>,
-    /// See `backward_start`.
+    /// The backward updates of the columns that update from some of their rows only, column
+    /// by column (from [`ColumnStep::backward`], [`ColumnStep::backward_len`] of them): (i,
+    /// entry) for y_k −= l y_i, each y_i already final; y_k is final after its own. A column
+    /// with [`BACKWARD_ALL`] takes every row's, in the order of its entries.
     pub backward: Vec<[u32; 2]>,
+    /// The row (permuted DOF) of each entry below the diagonal.
+    pub row_of: Vec<u32>,
     /// Each plan slot's entry in this layout (for a diagonal slot its ring position, which
     /// holds the pivot only until the column is factored).
     pub entry_of_slot: Vec<u32>,
@@ -85,7 +86,11 @@ pub(crate) struct ColumnStep {
     pub forward: u32,
     /// Its diagonal's entry in the ring.
     pub diag: u32,
-    /// [`FRESH_DIAG`], [`FRESH_LAST`], [`FRESH_Y`], [`SCALED`].
+    /// Its first backward update in [`LanesProgram::backward`] (without [`BACKWARD_ALL`]).
+    pub backward: u32,
+    /// Its backward updates there.
+    pub backward_len: u32,
+    /// [`FRESH_DIAG`], [`FRESH_LAST`], [`FRESH_Y`], [`SCALED`], [`BACKWARD_ALL`].
     pub flags: u32,
 }
 
@@ -100,6 +105,11 @@ pub(crate) const FRESH_Y: u32 = 4;
 /// In [`ColumnStep::flags`]: y_k can be nonzero after the forward sweep and is scaled by
 /// 1/d_k (without, it is exactly 0 and the column has no forward updates).
 pub(crate) const SCALED: u32 = 8;
+
+/// In [`ColumnStep::flags`]: y_k's backward updates come from every row below its diagonal,
+/// in the order of the entries (the common case: each DOF below can be nonzero), and take
+/// the rows from [`LanesProgram::row_of`] instead of a list of their own.
+pub(crate) const BACKWARD_ALL: u32 = 16;
 
 /// In [`SystemTerms::plain`]: the output combines terms.
 pub(crate) const NOT_PLAIN: u32 = u32::MAX;
@@ -339,20 +349,21 @@ impl LanesProgram {
             "the walk's entries leave the flag's bit free"
         );
         let entry = |s: u32| entry_of_slot[s as usize];
-        let mut backward_start = Vec::with_capacity(n + 1);
-        let mut grouped = Vec::with_capacity(backward.len());
-        let mut steps = backward.iter().peekable();
-        for k in (0..n).rev() {
-            backward_start.push(index(grouped.len()));
-            while let Some(&[_, i, s]) = steps.next_if(|&&[target, _, _]| target as usize == k) {
-                grouped.push([i, entry(s)]);
-            }
+        // Each column's backward updates, from the plan's (k from n − 1 down, grouped by k).
+        let mut backward_of: Vec<Vec<[u32; 2]>> = vec![Vec::new(); n];
+        let mut last_k = n;
+        for &[k, i, s] in backward {
+            assert!(
+                k as usize <= last_k,
+                "the plan's backward updates run k from n - 1 down, grouped by k"
+            );
+            last_k = k as usize;
+            backward_of[k as usize].push([i, entry(s)]);
         }
-        backward_start.push(index(grouped.len()));
-        assert!(
-            steps.next().is_none(),
-            "the plan's backward updates run k from n - 1 down, grouped by k"
-        );
+        let mut row_of = Vec::with_capacity(below);
+        for column in &plan.columns {
+            row_of.extend(column.iter().map(|&(i, _)| index(i)));
+        }
         // The plan's slots and y's entries reached by some earlier step, in the walk's order.
         let mut touched = vec![false; plan.slots.len()];
         for updates in &plan.updates {
@@ -407,23 +418,35 @@ impl LanesProgram {
         }
         let scaled = &plan.substitution.scaled;
         let (mut first_target, mut first_forward) = (0, 0);
+        let mut grouped = Vec::new();
         let columns = (0..n)
             .map(|k| {
                 let rows = plan.columns[k].len();
                 let flag = |set: bool, flag: u32| if set { flag } else { 0 };
+                let every_row: Vec<[u32; 2]> = (below_start[k]..below_start[k] + rows)
+                    .map(|e| [row_of[e], index(e)])
+                    .collect();
+                let all_rows = backward_of[k] == every_row;
+                let backward_start = grouped.len();
+                if !all_rows {
+                    grouped.extend_from_slice(&backward_of[k]);
+                }
                 let step = ColumnStep {
                     below: index(below_start[k]),
                     rows: index(rows),
                     targets: index(first_target),
                     forward: index(first_forward),
                     diag: entry_of_slot[plan.diag[k]],
+                    backward: index(backward_start),
+                    backward_len: index(grouped.len() - backward_start),
                     flags: flag(fresh(plan.diag[k]), FRESH_DIAG)
                         | flag(
                             plan.columns[k].last().is_some_and(|&(_, s)| fresh(s)),
                             FRESH_LAST,
                         )
                         | flag(fresh_y[k], FRESH_Y)
-                        | flag(scaled[k], SCALED),
+                        | flag(scaled[k], SCALED)
+                        | flag(all_rows, BACKWARD_ALL),
                 };
                 first_target += rows * (rows + 1) / 2;
                 first_forward += plan.substitution.forward[k].len();
@@ -439,8 +462,8 @@ impl LanesProgram {
             columns,
             targets,
             forward,
-            backward_start,
             backward: grouped,
+            row_of,
             entry_of_slot,
             fresh_below,
             z_order,
@@ -556,9 +579,25 @@ mod tests {
             }
         }
         assert_eq!(z.next(), None, "the walk forms every entry of Z's stream");
-        for (j, group) in lanes.backward_start.windows(2).enumerate() {
-            let k = n - 1 - j;
-            for &[i, entry] in &lanes.backward[group[0] as usize..group[1] as usize] {
+        for (k, step) in lanes.columns.iter().enumerate().rev() {
+            let column = step.below as usize..(step.below + step.rows) as usize;
+            let steps: Vec<[u32; 2]> = if step.flags & BACKWARD_ALL != 0 {
+                assert_eq!(step.backward_len, 0);
+                column
+                    .clone()
+                    .map(|e| [lanes.row_of[e], e as u32])
+                    .collect()
+            } else {
+                lanes.backward[step.backward as usize..][..step.backward_len as usize].to_vec()
+            };
+            let plan_steps: Vec<[u32; 2]> = p
+                .backward
+                .iter()
+                .filter(|&&[target, _, _]| target as usize == k)
+                .map(|&[_, i, s]| [i, lanes.entry_of_slot[s as usize]])
+                .collect();
+            assert_eq!(steps, plan_steps, "y_{k}'s backward updates");
+            for [i, entry] in steps {
                 let slot = plan.columns[k]
                     .iter()
                     .find(|&&(row, _)| row == i as usize)
