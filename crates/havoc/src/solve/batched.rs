@@ -335,9 +335,32 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
             }
             a[(target & !FIRST) as usize] = value;
             a[column] = l;
+            // Its forward update with the multiplier at hand.
+            if step.flags & SCALED != 0 {
+                let yk = if step.flags & FRESH_Y != 0 {
+                    rhs_entry!(k)
+                } else {
+                    y[k]
+                };
+                let i = lanes.forward[step.forward as usize];
+                let i_entry = (i & !FIRST) as usize;
+                let mut target = if i & FIRST != 0 {
+                    rhs_entry!(i_entry)
+                } else {
+                    y[i_entry]
+                };
+                for r in 0..W {
+                    target[r].sub_mul(simd, &l[r], &yk[r]);
+                }
+                y[i_entry] = target;
+                for r in 0..W {
+                    y[k][r] = yk[r].mul(simd, &recip[r]);
+                }
+            }
+            continue;
         }
         let mut steps = &lanes.targets[step.targets as usize..];
-        for row in (0..rows).rev().filter(|_| rows > 1) {
+        for row in (0..rows).rev() {
             let unscaled = if row + 1 == rows && step.flags & FRESH_LAST != 0 {
                 z_entry!()
             } else {
