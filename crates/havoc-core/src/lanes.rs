@@ -192,6 +192,66 @@ pub fn store_strided<S: Simd>(
     }
 }
 
+/// The lanes of two outputs' values `a` and `b` into `out`, lane l's pair at
+/// `out[l * stride]` and `out[l * stride + 1]`: for a full register one interleave of the
+/// four registers, each lane's two values then one group of four; else each output's
+/// lanes as [`store_strided`] for the first `count` lanes.
+///
+/// # Panics
+/// If `out` is too short for the lanes.
+#[inline(always)]
+pub fn store_strided_pairs<S: Simd>(
+    simd: S,
+    a: &CLanes<S>,
+    b: &CLanes<S>,
+    out: &mut [crate::Complex64],
+    stride: usize,
+    count: usize,
+) {
+    if count == S::F64_LANES {
+        let groups = simd.interleave_shfl_f64s([a.re, a.im, b.re, b.im]);
+        let values = bytemuck::cast_slice::<S::f64s, f64>(&groups);
+        for l in 0..S::F64_LANES {
+            let g = 4 * interleaved4_position::<S>(l);
+            let pair = &mut out[l * stride..l * stride + 2];
+            pair[0] = crate::Complex64::new(values[g], values[g + 1]);
+            pair[1] = crate::Complex64::new(values[g + 2], values[g + 3]);
+        }
+    } else {
+        store_strided::<S>(&a.interleaved(simd), out, stride, count);
+        store_strided::<S>(&b.interleaved(simd), &mut out[1..], stride, count);
+    }
+}
+
+/// Where lane `l`'s group of four values sits in pulp's interleave of four registers: on
+/// x86-64-v4 each half of the lanes in the order 0, 2, 1, 3, sequentially elsewhere. Read
+/// off the token's type, which the compiler folds; the unit test checks it against pulp's
+/// interleave on every instruction set of the CPU.
+#[inline(always)]
+pub fn interleaved4_position<S: Simd>(l: usize) -> usize {
+    if S::F64_LANES == 8 && v4_order::<S>() {
+        (l & 4) | ((l & 1) << 1) | ((l >> 1) & 1)
+    } else {
+        l
+    }
+}
+
+#[inline(always)]
+#[cfg_attr(
+    not(any(target_arch = "x86", target_arch = "x86_64")),
+    allow(clippy::extra_unused_type_parameters)
+)]
+fn v4_order<S: Simd>() -> bool {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    {
+        core::any::TypeId::of::<S>() == core::any::TypeId::of::<pulp::x86::V4>()
+    }
+    #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+    {
+        false
+    }
+}
+
 /// Where lane `l` sits among the complex values of [`CLanes::interleaved`]:
 /// pulp interleaves two registers in unpack order on x86-64-v3/v4 (lanes 0,
 /// 2, 4, … then 1, 3, 5, …), sequentially elsewhere (the two agree up to two
@@ -526,14 +586,28 @@ mod tests {
 
     fn check_interleave<S: Simd>(simd: S) {
         let x = lanes(simd, |l| Complex64::new(l as f64 + 0.25, -(l as f64) - 0.5));
+        let y = lanes(simd, |l| Complex64::new(-(l as f64) * 3.0, l as f64 + 7.0));
         let pair = x.interleaved(simd);
-        for l in 0..S::F64_LANES {
-            assert_eq!(
-                complex_lane::<S>(&pair, l),
-                x.lane(l),
-                "lane {l} of {}",
-                S::F64_LANES
-            );
+        let n = S::F64_LANES;
+        for l in 0..n {
+            assert_eq!(complex_lane::<S>(&pair, l), x.lane(l), "lane {l} of {n}");
+        }
+        // Full and partial registers, a pair and a single output, into rows of 3 values.
+        for count in [n, n.saturating_sub(1).max(1)] {
+            let mut out = [Complex64::new(f64::NAN, 0.0); 3 * LANES];
+            store_strided_pairs(simd, &x, &y, &mut out, 3, count);
+            store_strided::<S>(&pair, &mut out[2..], 3, count);
+            for l in 0..n {
+                let row = &out[3 * l..3 * l + 3];
+                if l < count {
+                    assert_eq!(row, [x.lane(l), y.lane(l), x.lane(l)], "lane {l} of {n}");
+                } else {
+                    assert!(
+                        row.iter().all(|v| v.re.is_nan()),
+                        "lane {l} of {n} untouched"
+                    );
+                }
+            }
         }
     }
 

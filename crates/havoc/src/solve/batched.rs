@@ -133,7 +133,31 @@ fn solve_block<S: Simd, const W: usize>(
     let sys = s.system();
     let lanes = S::F64_LANES;
     let frequencies = redo.len();
-    for (o, &plain) in terms.plain.iter().enumerate() {
+    let mut o = 0;
+    while o < n_out {
+        let plain = terms.plain[o];
+        // Two plain outputs side by side go out together, each frequency's pair as one
+        // group of four values: a quarter of the shuffles of handing out one by one.
+        if plain != NOT_PLAIN && o + 1 < n_out && terms.plain[o + 1] != NOT_PLAIN {
+            let (first, second) = (&y[plain as usize], &y[terms.plain[o + 1] as usize]);
+            for r in 0..W {
+                let from = r * lanes;
+                if from >= frequencies {
+                    break;
+                }
+                let count = lanes.min(frequencies - from);
+                ln::store_strided_pairs(
+                    simd,
+                    &first[r],
+                    &second[r],
+                    &mut out[from * n_out + o..],
+                    n_out,
+                    count,
+                );
+            }
+            o += 2;
+            continue;
+        }
         let output = if plain != NOT_PLAIN {
             // A DOF itself, tested finite with the others.
             y[plain as usize]
@@ -200,6 +224,7 @@ fn solve_block<S: Simd, const W: usize>(
                 count,
             );
         }
+        o += 1;
     }
     mark_redo(simd, &ok, redo);
 }
