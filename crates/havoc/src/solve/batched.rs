@@ -443,14 +443,13 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
         "the walk forms every entry of the stream"
     );
     // Lᵀ x = y, in the plan's order, k from the last DOF down: y_k's updates summed in
-    // registers, then y_k is final and tested while it is at hand (not in one more pass over
-    // y, which a large model reads from memory). As the scalar solve, every DOF must be
-    // finite, not only those the outputs combine (|x|² overflowing sends a finite lane to it
-    // as well).
+    // registers, then y_k is final and added to the test while it is at hand (not in one
+    // more pass over y, which a large model reads from memory). As the scalar solve, every
+    // DOF must be finite, not only those the outputs combine: the sum of every DOF's parts
+    // per lane is finite unless some part is not (or finite ones overflow the sum, a lane
+    // the scalar path then solves as well), in adds that leave the multiply units alone.
     let infinity = ln::splat(simd, f64::INFINITY);
-    // Σ |x_k|² per lane: infinite or NaN exactly where some |x_k|² is (or where the sum of
-    // finite ones overflows, a lane the scalar path then solves as well), in one add per DOF.
-    let mut magnitude = [ln::splat(simd, 0.0); W];
+    let mut parts = [CLanes::zero(simd); W];
     for (k, step) in lanes.columns.iter().enumerate().rev() {
         let mut target = if step.flags & SCALED != 0 {
             y[k]
@@ -477,11 +476,13 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
         }
         y[k] = target;
         for r in 0..W {
-            magnitude[r] = simd.add_f64s(magnitude[r], target[r].norm_sqr(simd));
+            parts[r].re = simd.add_f64s(parts[r].re, target[r].re);
+            parts[r].im = simd.add_f64s(parts[r].im, target[r].im);
         }
     }
     for r in 0..W {
-        ok[r] = simd.and_m64s(ok[r], simd.less_than_f64s(magnitude[r], infinity));
+        let sum = simd.abs_f64s(simd.add_f64s(parts[r].re, parts[r].im));
+        ok[r] = simd.and_m64s(ok[r], simd.less_than_f64s(sum, infinity));
     }
     ok
 }
