@@ -1,6 +1,7 @@
 //! The elimination plan laid out for the batched walk: flat arrays of 32-bit indices in the
-//! order the walk reads them, so that a batch streams through the factor once (set up Z's
-//! entries, factor, forward substitution, column by column) and once more backwards, instead
+//! order the walk reads them, so that a batch streams through the factor once (factor and
+//! forward substitution column by column, each of Z's entries formed by the step that first
+//! needs it) and once more backwards, instead
 //! of chasing the plan's nested lists over the whole factor five times. For a large model
 //! this is the difference between the factor's working set fitting a cache pass by pass and
 //! being read from memory at every pass; for a small one, fewer loads and branches per update.
@@ -35,10 +36,11 @@ pub(crate) struct Program {
 /// The program in the batched walk's layout of the factor: the entries below the diagonal
 /// column by column (as the plan's slots without the diagonals), then a ring of diagonal
 /// entries, column k's at position k mod the ring's length. A diagonal entry lives from the
-/// set-up of the column's entries until its own column is factored (the pivot is not read
-/// after that: the forward sweep scales y by its reciprocal), so the ring holds only the
-/// columns between: at most three for a chain of any length. For a large model the factor's
-/// stream through memory loses its diagonals, a third of a chain's bytes.
+/// first update that reaches it until its own column is factored (the pivot is not read
+/// after that: the forward sweep scales y by its reciprocal; a diagonal no update reaches is
+/// never stored), so the ring holds only the columns between: at most three for a chain of
+/// any length. For a large model the factor's stream through memory loses its diagonals, a
+/// third of a chain's bytes.
 #[derive(Clone, Debug)]
 pub(crate) struct LanesProgram {
     /// Entries of the walk's factor: the plan's off-diagonal slots, then the ring.
@@ -612,10 +614,10 @@ mod tests {
         ring
     }
 
-    /// The ring holds each diagonal from its set-up to its pivot: at most three for a chain of
-    /// any length (the next column's diagonal is set up with the current one; the ordering
-    /// may start from both ends), fewer than the DOFs for the shipped model and the fixtures
-    /// the batched tests solve, so those wrap around it.
+    /// The ring holds each diagonal from its first update to its pivot: at most three for a
+    /// chain of any length (the ordering may start from both ends), fewer than the DOFs for
+    /// the shipped model and the fixtures the batched tests solve, so those wrap around it;
+    /// and every step of the walk reads what the plan reads there (see `check_layout`).
     #[test]
     fn the_ring_of_diagonals_never_gives_a_live_one_away() {
         for n in [1, 2, 3, 4, 50, 10_000] {
