@@ -43,15 +43,21 @@ fn the_dri_compression_is_the_published_equation_of_the_spine() {
         let x = solver.response(w).unwrap().outputs[1];
         let exact = num_complex::Complex64::new(-w * w, 0.0)
             / num_complex::Complex64::new(wn * wn - w * w, 2.0 * zeta * wn * w);
+        // Formed as 1 − T, the compression keeps T's absolute error, a few ulps: relative to
+        // |x| that is 1e-12 at 0.1 Hz, where |x| is 1.4e-4.
+        let cancellation = 4.0 * f64::EPSILON / exact.norm();
         assert!(
-            (x - exact).norm() < 1e-12 * exact.norm(),
+            (x - exact).norm() < (1e-12 + cancellation) * exact.norm(),
             "{f} Hz: {x} vs {exact}"
         );
         wn * wn * (x / (-w * w)).norm()
     };
     let r: f64 = 2.0 * std::f64::consts::PI * 0.1 / wn;
     let static_gain = 1.0 / ((1.0 - r * r).powi(2) + (2.0 * zeta * r).powi(2)).sqrt();
-    assert!((index(0.1, &mut solver) - static_gain).abs() < 1e-12);
+    // The index is as accurate as the compression, |x| = ω² static_gain / ωn² at 0.1 Hz.
+    let w = 2.0 * std::f64::consts::PI * 0.1;
+    let cancellation = 4.0 * f64::EPSILON * wn * wn / (w * w * static_gain);
+    assert!((index(0.1, &mut solver) - static_gain).abs() < (1e-12 + cancellation) * static_gain);
     assert!((static_gain - 1.0).abs() < 1e-3);
     let peak = (10..2000)
         .map(|i| index(0.01 * i as f64, &mut solver))

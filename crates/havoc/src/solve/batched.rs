@@ -44,14 +44,17 @@ impl Solver {
             return Ok(());
         }
         let mut redo = vec![false; omegas.len()];
+        let mut kept = self.walk_scratch.0.take();
         let pass = Pass {
             solver: self,
             omegas,
             out,
             redo: &mut redo,
             n_out,
+            kept: &mut kept,
         };
         ln::pulp::Arch::new().dispatch(pass);
+        self.walk_scratch.0 = kept;
         for (i, _) in redo.iter().enumerate().filter(|(_, r)| **r) {
             self.outputs_at(omegas[i], &mut out[i * n_out..(i + 1) * n_out])?;
         }
@@ -66,6 +69,8 @@ struct Pass<'a> {
     out: &'a mut [Complex64],
     redo: &'a mut [bool],
     n_out: usize,
+    /// The buffers of the solver's last pass, taken and given back.
+    kept: &'a mut Option<Box<dyn std::any::Any + Send + Sync>>,
 }
 
 /// Registers of frequencies one walk of the program carries: each step's indices are read
@@ -97,10 +102,20 @@ impl WithSimd for Pass<'_> {
 fn walk<S: Simd, const W: usize>(simd: S, pass: Pass<'_>) {
     let (n, slots) = (pass.solver.n(), pass.solver.program().lanes.len);
     let zero = [CLanes::zero(simd); W];
-    let mut scratch = Scratch::<S, W> {
-        a: vec![zero; slots],
-        y: vec![zero; n],
-    };
+    // The last pass's buffers if they were made for this instruction set (always, but for a
+    // solver cloned or first used).
+    let mut scratch: Box<Scratch<S, W>> = pass
+        .kept
+        .take()
+        .and_then(|kept| kept.downcast().ok())
+        .unwrap_or_else(|| {
+            Box::new(Scratch {
+                a: Vec::new(),
+                y: Vec::new(),
+            })
+        });
+    scratch.a.resize(slots, zero);
+    scratch.y.resize(n, zero);
     let lanes = S::F64_LANES;
     for ((w, out), redo) in pass
         .omegas
@@ -111,6 +126,7 @@ fn walk<S: Simd, const W: usize>(simd: S, pass: Pass<'_>) {
         let registers = block_registers::<S, W>(simd, w);
         solve_block(simd, pass.solver, &mut scratch, registers, out, redo);
     }
+    *pass.kept = Some(scratch);
 }
 
 /// The outputs at one block of frequencies into `out` (`redo` set for the lanes the scalar

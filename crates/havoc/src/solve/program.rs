@@ -282,10 +282,17 @@ impl Program {
         column_start.push(index(plan.slots.len()));
         let mut target_start = vec![0];
         let mut targets = Vec::new();
-        for updates in &plan.updates {
+        for (k, updates) in plan.updates.iter().enumerate() {
             for (_, row_updates) in updates {
                 targets.extend(row_updates.iter().map(|&(ij, _)| index(ij)));
             }
+            // The scalar factor splits the slots after column k to update the later ones.
+            assert!(
+                targets[target_start[k] as usize..]
+                    .iter()
+                    .all(|&t| t >= column_start[k + 1]),
+                "a column's updates land in later columns"
+            );
             target_start.push(index(targets.len()));
         }
         let steps = &plan.substitution;

@@ -61,11 +61,40 @@ pub struct Solver {
     c: Vec<f64>,
     k: Vec<f64>,
     work: Vec<Complex64>,
+    /// The pivots' reciprocals as the last factor formed them, one per column.
+    recips: Vec<Complex64>,
     rhs: Vec<Complex64>,
     dofs: Vec<Complex64>,
     n_outputs: usize,
+    /// The batched walk's buffers from its last pass, kept for the next (see
+    /// [`WalkScratch`]).
+    pub(crate) walk_scratch: WalkScratch,
     /// Pivots that failed the safety check since construction (dense fallbacks).
     pub fallbacks: usize,
+}
+
+/// The batched walk's buffers, typed by the instruction set they were made for, kept between
+/// passes: a Monte Carlo solves one short grid per sample, where allocating and zeroing the
+/// factor's registers cost as much as a tenth of the walk. Every entry is written before it
+/// is read (see the walk's program), so a buffer's old values never reach a result. A clone
+/// starts without one.
+#[derive(Default)]
+pub(crate) struct WalkScratch(pub(crate) Option<Box<dyn std::any::Any + Send + Sync>>);
+
+impl Clone for WalkScratch {
+    fn clone(&self) -> WalkScratch {
+        WalkScratch(None)
+    }
+}
+
+impl std::fmt::Debug for WalkScratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "WalkScratch(kept)"
+        } else {
+            "WalkScratch(none)"
+        })
+    }
 }
 
 impl Solver {
@@ -106,10 +135,12 @@ impl Solver {
             c,
             k,
             work: vec![Complex64::new(0.0, 0.0); slots],
+            recips: vec![Complex64::new(0.0, 0.0); n],
             rhs: vec![Complex64::new(0.0, 0.0); n],
             dofs: vec![Complex64::new(0.0, 0.0); n],
             plan,
             n_outputs,
+            walk_scratch: WalkScratch::default(),
             fallbacks: 0,
         }
     }
@@ -176,33 +207,66 @@ impl Solver {
     /// Factors Z(ω) = L D Lᵀ in place along the plan; false if a pivot was
     /// not safe (the caller then solves densely). The steps are the batched walk's flat
     /// program (32-bit indices in the order they are read), the arithmetic the scalar one.
+    #[inline(always)]
     fn factor(&mut self, omega: f64) -> bool {
-        let n = self.n();
         let w2 = omega * omega;
-        for (s, a) in self.work.iter_mut().enumerate() {
-            *a = Complex64::new(self.k[s] - w2 * self.m[s], omega * self.c[s]);
+        // Local slices: a store into the factor cannot then be taken for one into the
+        // solver's own fields, whose buffers would be reloaded after every update.
+        let Solver {
+            work,
+            recips,
+            k,
+            m,
+            c,
+            program,
+            terms,
+            ..
+        } = self;
+        let (work, k, m, c) = (&mut work[..], &k[..], &m[..], &c[..]);
+        for (((a, &ks), &ms), &cs) in work.iter_mut().zip(k).zip(m).zip(c) {
+            *a = Complex64::new(ks - w2 * ms, omega * cs);
         }
-        let program = &*self.program;
-        let starts = &program.column_start;
-        for k in 0..n {
-            let (diag, end) = (starts[k] as usize, starts[k + 1] as usize);
-            let d = self.work[diag];
-            if !self.pivot_safe(k, d, omega) {
+        let program: &Program = program;
+        let columns = program.column_start.windows(2);
+        let updates = program.target_start.windows(2);
+        for (col, (span, update_span)) in columns.zip(updates).enumerate() {
+            let (diag, end) = (span[0] as usize, span[1] as usize);
+            let floor = terms.floors[col];
+            let d = work[diag];
+            let column = diag..end;
+            if !pivot_safe(
+                floor,
+                d,
+                omega,
+                (&k[column.clone()], &m[column.clone()], &c[column]),
+            ) {
                 return false;
             }
-            let inv = d.inv();
+            // One division, conj(d) / |d|², as the batched walk and the compiled models.
+            let r = 1.0 / d.norm_sqr();
+            let inv = Complex64::new(d.re * r, -(d.im * r));
+            recips[col] = inv;
+            let targets = &program.targets[update_span[0] as usize..update_span[1] as usize];
+            // Every update lands in a later column (checked as the program is laid out).
+            let (this, later) = work.split_at_mut(end);
+            let rows = &mut this[diag + 1..];
+            if let ([a], &[target]) = (&mut *rows, targets) {
+                // One row below the diagonal, as most of a chain's or a tree's columns: its
+                // one update, without the general loop's bookkeeping.
+                let l = *a * inv;
+                later[target as usize - end] -= l * *a;
+                *a = l;
+                continue;
+            }
             // Rows last first: row a's updates read the unscaled entries of rows b ≤ a only,
             // so each row's entry is scaled (to its multiplier) once its own updates are done.
-            let targets = &program.targets
-                [program.target_start[k] as usize..program.target_start[k + 1] as usize];
-            for row in (0..end - diag - 1).rev() {
-                let l = self.work[diag + 1 + row] * inv;
+            for row in (0..rows.len()).rev() {
+                let l = rows[row] * inv;
                 let first = row * (row + 1) / 2;
-                for (b, &target) in targets[first..first + row + 1].iter().enumerate() {
-                    let t = self.work[diag + 1 + b];
-                    self.work[target as usize] -= l * t;
+                for (&t, &target) in rows[..=row].iter().zip(&targets[first..=first + row]) {
+                    later[target as usize - end] -= l * t;
                 }
-                self.work[diag + 1 + row] = l;
+                rows[row] = l;
             }
         }
         true
@@ -220,25 +284,6 @@ impl Solver {
         })
     }
 
-    /// Whether column k's pivot `d` passes [`havoc_core::pivot_ok`] against the column's
-    /// scale before elimination, Σ |Z(ω)ᵢₖ|². The floor prepared per parameter set (an upper
-    /// bound of that scale, see [`SystemTerms::floors`]) decides when the pivot clears it;
-    /// only a pivot below it is tested against the exact scale, so the decision is the exact
-    /// test's without summing every column at every frequency.
-    #[inline]
-    fn pivot_safe(&self, k: usize, d: Complex64, omega: f64) -> bool {
-        let w2 = omega * omega;
-        let [fa, fb, fc] = self.terms.floors[k];
-        if havoc_core::pivot_norm_above(d.norm_sqr(), fa + w2 * (fb + w2 * fc)) {
-            return true;
-        }
-        let starts = &self.program.column_start;
-        let scale_sq: f64 = (starts[k] as usize..starts[k + 1] as usize)
-            .map(|s| Complex64::new(self.k[s] - w2 * self.m[s], omega * self.c[s]).norm_sqr())
-            .sum();
-        havoc_core::pivot_ok(d, scale_sq)
-    }
-
     /// Solves with the current factors, in place on a vector in the plan's order, along a
     /// [`Substitution`]: the plan's own for the model's right-hand side (its structural zeros
     /// stay zero and are not touched), [`Plan::general_substitution`](havoc_model::plan::Plan::general_substitution) for any other.
@@ -250,9 +295,9 @@ impl Solver {
                 y[i] -= self.work[s] * yk;
             }
         }
-        for ((yk, &d), &scaled) in y.iter_mut().zip(&self.plan.diag).zip(&steps.scaled) {
+        for ((yk, &inv), &scaled) in y.iter_mut().zip(&self.recips).zip(&steps.scaled) {
             if scaled {
-                *yk /= self.work[d];
+                *yk *= inv;
             }
         }
         for &(k, i, s) in &steps.backward {
@@ -263,26 +308,45 @@ impl Solver {
 
     /// [`Solver::substitute`] along the plan's own substitution (the model's right-hand side),
     /// read from the flat program: the same steps in the same order.
+    #[inline(always)]
     fn substitute_model_rhs(&self, y: &mut [Complex64]) {
         let program = &*self.program;
-        let scaled = &self.plan.substitution.scaled;
-        for k in 0..y.len() {
+        let (work, scaled) = (&self.work[..], &self.plan.substitution.scaled[..]);
+        let forward = &program.forward[..];
+        for (k, span) in program.forward_start.windows(2).enumerate() {
             let yk = y[k];
-            for &[i, s] in &program.forward
-                [program.forward_start[k] as usize..program.forward_start[k + 1] as usize]
-            {
-                y[i as usize] -= self.work[s as usize] * yk;
+            for &[i, s] in &forward[span[0] as usize..span[1] as usize] {
+                y[i as usize] -= work[s as usize] * yk;
             }
         }
-        for ((yk, &d), &scaled) in y.iter_mut().zip(&program.column_start).zip(scaled) {
+        for ((yk, &inv), &scaled) in y.iter_mut().zip(&self.recips).zip(scaled) {
             if scaled {
-                *yk /= self.work[d as usize];
+                *yk *= inv;
             }
         }
         for &[k, i, s] in &program.backward {
-            let t = self.work[s as usize] * y[i as usize];
+            let t = work[s as usize] * y[i as usize];
             y[k as usize] -= t;
         }
+    }
+
+    /// The factor at ω and the model's right-hand side solved on it into `x` (the DOFs in the
+    /// model's order); false, with `x` untouched, where a pivot is not safe.
+    #[inline(always)]
+    fn factor_and_substitute(&mut self, omega: f64, x: &mut [Complex64]) -> bool {
+        if !self.factor(omega) {
+            return false;
+        }
+        let mut y = std::mem::take(&mut self.rhs);
+        for (yk, &(kb, cb)) in y.iter_mut().zip(&self.terms.rhs) {
+            *yk = Complex64::new(kb, omega * cb);
+        }
+        self.substitute_model_rhs(&mut y);
+        for (&k, &yk) in self.plan.order.iter().zip(&y) {
+            x[k] = yk;
+        }
+        self.rhs = y;
+        true
     }
 
     /// Solves Z(ω) x = kb + iω cb for the DOF responses, into `x`.
@@ -291,20 +355,16 @@ impl Solver {
         if !omega.is_finite() {
             return Err(SolveError::NotFinite { freq_hz });
         }
-        if !self.factor(omega) {
+        // Compiled for the widest instruction set the CPU has, as the compiled models' scalar
+        // solve: the same arithmetic (no operation is fused), in fewer instructions.
+        let factored = havoc_core::lanes::dispatch(
+            #[inline(always)]
+            || self.factor_and_substitute(omega, x),
+        );
+        if !factored {
             self.fallbacks += 1;
             return self.solve_pivoted(omega, x);
         }
-        let n = self.n();
-        let mut y = std::mem::take(&mut self.rhs);
-        for (yk, &(kb, cb)) in y.iter_mut().zip(&self.terms.rhs) {
-            *yk = Complex64::new(kb, omega * cb);
-        }
-        self.substitute_model_rhs(&mut y);
-        for k in 0..n {
-            x[self.plan.order[k]] = y[k];
-        }
-        self.rhs = y;
         if x.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
             return Err(SolveError::NotFinite { freq_hz });
         }
@@ -691,4 +751,29 @@ impl havoc_core::FrequencyResponse for Solver {
     fn outputs_batched(&mut self, omegas: &[f64], out: &mut [Complex64]) -> Result<(), SolveError> {
         Solver::outputs_batched(self, omegas, out)
     }
+}
+
+/// Whether a column's pivot `d` passes [`havoc_core::pivot_ok`] against the column's scale
+/// before elimination, Σ |Z(ω)ᵢₖ|² over its entries (`column`: their K, M and C). The floor
+/// prepared per parameter set (an upper bound of that scale, see [`SystemTerms::floors`])
+/// decides when the pivot clears it; only a pivot below it is tested against the exact scale,
+/// so the decision is the exact test's without summing every column at every frequency.
+#[inline(always)]
+fn pivot_safe(
+    [fa, fb, fc]: [f64; 3],
+    d: Complex64,
+    omega: f64,
+    (k, m, c): (&[f64], &[f64], &[f64]),
+) -> bool {
+    let w2 = omega * omega;
+    if havoc_core::pivot_norm_above(d.norm_sqr(), fa + w2 * (fb + w2 * fc)) {
+        return true;
+    }
+    let scale_sq: f64 = k
+        .iter()
+        .zip(m)
+        .zip(c)
+        .map(|((&k, &m), &c)| Complex64::new(k - w2 * m, omega * c).norm_sqr())
+        .sum();
+    havoc_core::pivot_ok(d, scale_sq)
 }
