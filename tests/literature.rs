@@ -43,8 +43,8 @@ fn the_dri_compression_is_the_published_equation_of_the_spine() {
         let x = solver.response(w).unwrap().outputs[1];
         let exact = num_complex::Complex64::new(-w * w, 0.0)
             / num_complex::Complex64::new(wn * wn - w * w, 2.0 * zeta * wn * w);
-        // Formed as 1 − T, the compression keeps T's absolute error, a few ulps: relative to
-        // |x| that is 1e-12 at 0.1 Hz, where |x| is 1.4e-4.
+        // Formed as 1 − T, the compression keeps T's absolute error, a few ulps: one ulp is
+        // 1.6e-12 of |x| at 0.1 Hz, where |x| is 1.4e-4.
         let cancellation = 4.0 * f64::EPSILON / exact.norm();
         assert!(
             (x - exact).norm() < (1e-12 + cancellation) * exact.norm(),

@@ -231,20 +231,15 @@ impl Solver {
         let updates = program.target_start.windows(2);
         for (col, (span, update_span)) in columns.zip(updates).enumerate() {
             let (diag, end) = (span[0] as usize, span[1] as usize);
-            let floor = terms.floors[col];
-            let d = work[diag];
             let column = diag..end;
-            if !pivot_safe(
-                floor,
-                d,
+            let Some(inv) = safe_pivot_recip(
+                terms.floors[col],
+                work[diag],
                 omega,
                 (&k[column.clone()], &m[column.clone()], &c[column]),
-            ) {
+            ) else {
                 return false;
-            }
-            // One division, conj(d) / |d|², as the batched walk and the compiled models.
-            let r = 1.0 / d.norm_sqr();
-            let inv = Complex64::new(d.re * r, -(d.im * r));
+            };
             recips[col] = inv;
             let targets = &program.targets[update_span[0] as usize..update_span[1] as usize];
             // Every update lands in a later column (checked as the program is laid out).
@@ -753,27 +748,29 @@ impl havoc_core::FrequencyResponse for Solver {
     }
 }
 
-/// Whether a column's pivot `d` passes [`havoc_core::pivot_ok`] against the column's scale
-/// before elimination, Σ |Z(ω)ᵢₖ|² over its entries (`column`: their K, M and C). The floor
-/// prepared per parameter set (an upper bound of that scale, see [`SystemTerms::floors`])
-/// decides when the pivot clears it; only a pivot below it is tested against the exact scale,
-/// so the decision is the exact test's without summing every column at every frequency.
+/// 1 / `d` (one division, [`havoc_core::checked_recip`], as the batched walk and the compiled
+/// models), or None where the column's pivot `d` fails [`havoc_core::pivot_ok`] against the
+/// column's scale before elimination, Σ |Z(ω)ᵢₖ|² over its entries (`column`: their K, M and
+/// C). The floor prepared per parameter set (an upper bound of that scale, see
+/// [`SystemTerms::floors`]) decides when the pivot clears it; only a pivot below it is tested
+/// against the exact scale, so the decision is the exact test's without summing every column
+/// at every frequency.
 #[inline(always)]
-fn pivot_safe(
+fn safe_pivot_recip(
     [fa, fb, fc]: [f64; 3],
     d: Complex64,
     omega: f64,
     (k, m, c): (&[f64], &[f64], &[f64]),
-) -> bool {
+) -> Option<Complex64> {
     let w2 = omega * omega;
-    if havoc_core::pivot_norm_above(d.norm_sqr(), fa + w2 * (fb + w2 * fc)) {
-        return true;
-    }
-    let scale_sq: f64 = k
-        .iter()
-        .zip(m)
-        .zip(c)
-        .map(|((&k, &m), &c)| Complex64::new(k - w2 * m, omega * c).norm_sqr())
-        .sum();
-    havoc_core::pivot_ok(d, scale_sq)
+    havoc_core::checked_recip(d, fa + w2 * (fb + w2 * fc)).or_else(|| {
+        let scale_sq: f64 = k
+            .iter()
+            .zip(m)
+            .zip(c)
+            .map(|((&k, &m), &c)| Complex64::new(k - w2 * m, omega * c).norm_sqr())
+            .sum();
+        // pivot_ok(d, scale_sq), with the reciprocal.
+        havoc_core::checked_recip(d, havoc_core::PIVOT_TOLERANCE_SQ * scale_sq)
+    })
 }
