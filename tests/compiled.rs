@@ -369,6 +369,57 @@ fn batched_lanes_with_an_unsafe_pivot_take_the_pivoting_path() {
     }
 }
 
+/// The trait's batched outputs (rows stored from the kernel's registers, each tested finite)
+/// are the kernel's `Outputs` bit for bit — full and partial batches, lanes an unsafe pivot
+/// sends to the pivoting path — and a frequency where Z is singular is the interpreter's
+/// error, at the same frequency.
+#[test]
+fn the_traits_batched_rows_are_the_kernels_outputs() {
+    havoc_macros::model!("fixtures/zero_pivot.havoc");
+    let prepared = zero_pivot::Prepared::new(&zero_pivot::Params::default());
+    let omegas = [0.5, 1.0, 1.5, 0.25, 2.0, 3.0, 1.0, 0.75, 1.25, 1.0, 4.0];
+    let mut outputs = [zero_pivot::Outputs::default(); 11];
+    prepared.outputs_batched(&omegas, &mut outputs);
+    let mut rows = vec![Complex64::new(f64::NAN, 0.0); 2 * omegas.len()];
+    let mut through_trait = prepared;
+    FrequencyResponse::outputs_batched(&mut through_trait, &omegas, &mut rows).unwrap();
+    for (o, row) in outputs.iter().zip(rows.chunks_exact(2)) {
+        assert_eq!(row, o.to_array());
+    }
+
+    let mut dva = generated::hand8_isolator_dva::Prepared::new(&Default::default());
+    // 37 frequencies: four full batches of 8 lanes and a partial one.
+    let omegas: Vec<f64> = (0..37).map(|i| 12.0 * 1.16f64.powi(i)).collect();
+    let mut outputs = vec![generated::hand8_isolator_dva::Outputs::default(); omegas.len()];
+    dva.outputs_batched(&omegas, &mut outputs);
+    let n_out = FrequencyResponse::n_outputs(&dva);
+    let mut rows = vec![Complex64::new(f64::NAN, 0.0); n_out * omegas.len()];
+    FrequencyResponse::outputs_batched(&mut dva, &omegas, &mut rows).unwrap();
+    for (o, row) in outputs.iter().zip(rows.chunks_exact(n_out)) {
+        assert_eq!(row, o.to_array());
+    }
+
+    // Undamped, k − ω²m is exactly 0 at ω = 2 rad/s: singular, the fifth of six frequencies.
+    havoc_macros::model! {
+        model undamped {
+            input base: x;
+            mass m1 = 1 kg;
+            link spring: base -- m1 { k = 4 N/m }
+            output T = m1 / base;
+        }
+    }
+    let text = "model undamped { input base: x; mass m1 = 1 kg; link spring: base -- m1 { k = 4 N/m } output T = m1 / base; }";
+    let model = havoc_tests::load_text(text);
+    let mut interpreted = Solver::new(&havoc_model::derive(&model), &model.defaults());
+    let mut compiled = undamped::Prepared::new(&undamped::Params::default());
+    let omegas = [0.5, 1.0, 1.5, 1.75, 2.0, 3.0];
+    let mut rows = [Complex64::new(0.0, 0.0); 6];
+    let e1 = FrequencyResponse::outputs_batched(&mut interpreted, &omegas, &mut rows).unwrap_err();
+    let e2 = FrequencyResponse::outputs_batched(&mut compiled, &omegas, &mut rows).unwrap_err();
+    assert_eq!(e1, e2);
+    assert_eq!(e2, havoc_core::SolveError::singular_at(2.0));
+}
+
 #[test]
 fn the_flop_count_is_the_kernels_arithmetic() {
     // SDOF, counted by hand from the kernel's operations: ω² 1; assembly

@@ -27,6 +27,7 @@ use std::time::Instant;
 
 use havoc_bench::study::{self, StudyGrid};
 use havoc_bench::{compiled, grid, interpreter, params, DenseLu};
+use havoc_core::FrequencyResponse;
 use serde_json::{json, Value};
 
 /// One timed method: its name, the points one call solves, and the call.
@@ -66,6 +67,9 @@ fn solvers(quick: bool, only: &[String]) -> Result<Vec<(&'static str, f64)>, Str
     let mut batched_solver = interpreter();
     let mut interpreted_out =
         vec![num_complex::Complex64::new(0.0, 0.0); points * batched_solver.n_outputs()];
+    let mut rows_prepared = compiled::Prepared::new(&p);
+    let n_outputs = FrequencyResponse::n_outputs(&rows_prepared);
+    let mut rows_out = vec![num_complex::Complex64::new(0.0, 0.0); points * n_outputs];
     let dense = DenseLu::new(&p);
     // The dense LU is slow; a tenth of the grid measures it as well.
     let dense_points = points / 10;
@@ -84,6 +88,21 @@ fn solvers(quick: bool, only: &[String]) -> Result<Vec<(&'static str, f64)>, Str
             run: Box::new(|| {
                 prepared.outputs_batched(&omegas, &mut batched_out);
                 batched_out[points / 2].HTW.norm()
+            }),
+        },
+        Method {
+            // The trait's batched outputs (rows of complex values, each tested finite), 181
+            // frequencies a call as a Monte Carlo's sample asks for them.
+            name: "compiled_batched_rows",
+            points,
+            run: Box::new(|| {
+                let rows = &mut rows_out[..];
+                for (w, out) in omegas.chunks(181).zip(rows.chunks_mut(181 * n_outputs)) {
+                    if FrequencyResponse::outputs_batched(&mut rows_prepared, w, out).is_err() {
+                        return f64::NAN;
+                    }
+                }
+                rows[points / 2 * n_outputs].norm()
             }),
         },
         Method {
@@ -229,6 +248,15 @@ fn count_argument(arg: Option<&String>, default: usize) -> Result<usize, String>
     }
 }
 
+/// What the binary runs, for `--help` and for an argument it does not know.
+const USAGE: &str = "usage: havoc-bench [--quick] [--json]   every row, as JSON lines (what `cargo xtask bench` reads)
+       havoc-bench solvers [--quick] [METHOD...]
+       havoc-bench study [--parallel] [--quick] [--output FILE]
+       havoc-bench montecarlo [SAMPLES] [interpreted|compiled]
+       havoc-bench scaling [chain|tree] [DOFS]
+       havoc-bench fit
+       havoc-bench calibration";
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let has = |flag: &str| args.iter().any(|a| a == flag);
@@ -350,6 +378,19 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
         };
+    }
+    // The full run takes --quick (and --json, its only format): anything else is a mistake to
+    // say, not nine minutes of benchmarks to start.
+    if has("--help") || has("-h") {
+        println!("{USAGE}");
+        return ExitCode::SUCCESS;
+    }
+    if let Some(unknown) = args
+        .iter()
+        .find(|a| !["--quick", "--json"].contains(&a.as_str()))
+    {
+        eprintln!("havoc-bench: unknown argument `{unknown}`\n{USAGE}");
+        return ExitCode::FAILURE;
     }
     let rows = match solvers(quick, &[]) {
         Ok(rows) => rows,

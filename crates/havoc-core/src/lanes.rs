@@ -116,6 +116,66 @@ fn batches<'a, K: BatchKernel>(
     }
 }
 
+/// A batched kernel whose results go out as rows of complex values, stored from its
+/// registers: the generated solvers'
+/// [`FrequencyResponse::outputs_batched`](crate::FrequencyResponse::outputs_batched).
+pub trait RowKernel {
+    /// Values a row holds.
+    const ROW: usize;
+    /// The rows of the first `count` frequencies of `w` (at most `S::F64_LANES`) into `rows`
+    /// (`count` rows of [`RowKernel::ROW`] values); the first of them whose values are not all
+    /// finite, if one is. Implement `#[inline(always)]`.
+    fn rows<S: Simd>(
+        &self,
+        simd: S,
+        w: S::f64s,
+        rows: &mut [crate::Complex64],
+        count: usize,
+    ) -> Option<usize>;
+}
+
+/// Runs `kernel` over `omegas` into `out`, one row of [`RowKernel::ROW`] values per
+/// frequency (as many rows as both hold), compiled for the widest SIMD unit this CPU has,
+/// stores and finiteness tests included; the index of the first frequency whose values are
+/// not all finite, if one is (the rows after it are then unspecified).
+#[inline(always)]
+pub fn for_each_row<K: RowKernel>(
+    omegas: &[f64],
+    out: &mut [crate::Complex64],
+    kernel: &K,
+) -> Option<usize> {
+    struct Rows<'a, K: RowKernel> {
+        omegas: &'a [f64],
+        out: &'a mut [crate::Complex64],
+        kernel: &'a K,
+    }
+    impl<K: RowKernel> WithSimd for Rows<'_, K> {
+        type Output = Option<usize>;
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) -> Option<usize> {
+            if K::ROW == 0 {
+                return None;
+            }
+            let batches = self
+                .omegas
+                .chunks(S::F64_LANES)
+                .zip(self.out.chunks_mut(S::F64_LANES * K::ROW));
+            for (b, (w, rows)) in batches.enumerate() {
+                let count = w.len().min(rows.len() / K::ROW);
+                if let Some(l) = self.kernel.rows(simd, padded(simd, w), rows, count) {
+                    return Some(b * S::F64_LANES + l);
+                }
+            }
+            None
+        }
+    }
+    pulp::Arch::new().dispatch(Rows {
+        omegas,
+        out,
+        kernel,
+    })
+}
+
 /// The instruction set [`dispatch`] selects on this CPU, for reports.
 pub fn instruction_set() -> &'static str {
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]

@@ -433,6 +433,25 @@ fn simd_items(
 ) -> TokenStream {
     let (lane_dofs, lane_outputs) = (&kernel.dofs, &kernel.outputs);
     let lane_out_idents: Vec<Ident> = (0..out_idents.len()).map(|o| locals.output(o)).collect();
+    let n_out = out_idents.len();
+    // The rows' stores: outputs two by two (one interleave of their four registers), the
+    // last alone if their number is odd.
+    let row_stores: Vec<TokenStream> = lane_out_idents
+        .chunks(2)
+        .enumerate()
+        .map(|(pair, idents)| {
+            let at = 2 * pair;
+            match idents {
+                [a, b] => quote! {
+                    ln::store_strided_pairs(simd, &#a, &#b, &mut rows[#at..], #n_out, count);
+                },
+                [a] => quote! {
+                    ln::store_strided::<S>(&#a.interleaved(simd), &mut rows[#at..], #n_out, count);
+                },
+                _ => unreachable!("chunks of two"),
+            }
+        })
+        .collect();
     quote! {
         impl Prepared {
         /// DOF responses at the frequencies of `w`; clears `ok` in every
@@ -469,6 +488,49 @@ fn simd_items(
                     self.outputs(ln::lane::<S>(&w, l))
                 };
             }
+        }
+
+        /// The outputs at the first `count` frequencies of `w` as rows of `rows` (one row of
+        /// the outputs per frequency), stored from the registers and tested finite in them
+        /// (the force too); lanes with an unsafe pivot are redone by the pivoting scalar path.
+        /// The first lane whose values are not all finite, if one is.
+        #[inline(always)]
+        fn outputs_rows_lanes<S: ::havoc_core::lanes::Simd>(&self, simd: S, w: S::f64s, rows: &mut [Complex64], count: usize) -> Option<usize> {
+            use ::havoc_core::lanes::{self as ln, CLanes};
+            let mut ok = ln::all_ok(simd);
+            let x = self.dofs_lanes(simd, w, &mut ok);
+            #lane_outputs
+            // Finite unless some part is not (or finite parts overflow the sum: looked at
+            // again below), in adds that leave the multiply units alone.
+            let mut parts = simd.add_f64s(force.re, force.im);
+            #(parts = simd.add_f64s(parts, simd.add_f64s(#lane_out_idents.re, #lane_out_idents.im));)*
+            let finite = simd.less_than_f64s(simd.abs_f64s(parts), ln::splat(simd, f64::INFINITY));
+            let good = simd.and_m64s(ok, finite);
+            #(#row_stores)*
+            if ln::all_lanes(simd, good) {
+                return None;
+            }
+            let finite_row = |row: &[Complex64], force: Complex64| {
+                row.iter().chain([&force]).all(|v| v.re.is_finite() && v.im.is_finite())
+            };
+            for l in 0..count {
+                if ln::lane_ok(simd, good, l) {
+                    continue;
+                }
+                let row = &mut rows[l * #n_out..(l + 1) * #n_out];
+                if ln::lane_ok(simd, ok, l) {
+                    if !finite_row(row, force.lane(l)) {
+                        return Some(l);
+                    }
+                    continue;
+                }
+                let o = self.outputs(ln::lane::<S>(&w, l));
+                row.copy_from_slice(&o.to_array());
+                if !finite_row(row, o.input_force) {
+                    return Some(l);
+                }
+            }
+            None
         }
 
         /// DOF responses at the first `out.len()` frequencies of `w`.
@@ -523,6 +585,14 @@ fn simd_items(
         #[inline(always)]
         fn batch<S: ::havoc_core::lanes::Simd>(&self, simd: S, w: S::f64s, out: &mut [Outputs]) {
             self.0.outputs_lanes(simd, w, out)
+        }
+        }
+
+        impl ::havoc_core::lanes::RowKernel for OutputsBatch<'_> {
+        const ROW: usize = #n_out;
+        #[inline(always)]
+        fn rows<S: ::havoc_core::lanes::Simd>(&self, simd: S, w: S::f64s, rows: &mut [Complex64], count: usize) -> Option<usize> {
+            self.0.outputs_rows_lanes(simd, w, rows, count)
         }
         }
 

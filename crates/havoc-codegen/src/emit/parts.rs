@@ -489,27 +489,19 @@ impl Parts {
                 quote!(|v: Complex32| ::havoc_core::Complex64::new(v.re as f64, v.im as f64)),
             ),
         };
-        // The trait's batched outputs: the SIMD kernel, one register of frequencies at a time
-        // into a buffer on the stack (no allocation), checked as the interpreter checks them.
+        // The trait's batched outputs: the SIMD kernel over every frequency in one dispatch,
+        // each register of frequencies copied into its rows and tested finite on the kernel's
+        // instruction set (no allocation), checked as the interpreter checks them.
         let batched_trait = match precision {
             Precision::F64 => quote! {
                 fn outputs_batched(&mut self, omegas: &[f64], out: &mut [::havoc_core::Complex64]) -> Result<(), ::havoc_core::SolveError> {
-                    let mut buffer = [Outputs::default(); ::havoc_core::lanes::LANES];
-                    for (ws, rows) in omegas.chunks(::havoc_core::lanes::LANES).zip(out.chunks_mut((::havoc_core::lanes::LANES * #n_out).max(1))) {
-                        if let Some(&w) = ws.iter().find(|w| !w.is_finite()) {
-                            return Err(::havoc_core::SolveError::not_finite_at(w));
-                        }
-                        let buffer = &mut buffer[..ws.len()];
-                        Prepared::outputs_batched(self, ws, buffer);
-                        for ((w, o), row) in ws.iter().zip(buffer.iter()).zip(rows.chunks_mut(#n_out.max(1))) {
-                            let values = o.to_array();
-                            if values.iter().chain([&o.input_force]).any(|v| !(v.re.is_finite() && v.im.is_finite())) {
-                                // A NaN from a singular Z or an overflow: the scalar path says which.
-                                self.solved(*w)?;
-                                return Err(::havoc_core::SolveError::not_finite_at(*w));
-                            }
-                            row[..#n_out].copy_from_slice(&values);
-                        }
+                    if let Some(&w) = omegas.iter().find(|w| !w.is_finite()) {
+                        return Err(::havoc_core::SolveError::not_finite_at(w));
+                    }
+                    if let Some(i) = ::havoc_core::lanes::for_each_row(omegas, out, &OutputsBatch(self)) {
+                        // A NaN from a singular Z or an overflow: the scalar path says which.
+                        self.solved(omegas[i])?;
+                        return Err(::havoc_core::SolveError::not_finite_at(omegas[i]));
                     }
                     Ok(())
                 }

@@ -40,32 +40,16 @@ impl ::havoc_core::FrequencyResponse for Prepared {
         omegas: &[f64],
         out: &mut [::havoc_core::Complex64],
     ) -> Result<(), ::havoc_core::SolveError> {
-        let mut buffer = [Outputs::default(); ::havoc_core::lanes::LANES];
-        for (ws, rows) in omegas
-            .chunks(::havoc_core::lanes::LANES)
-            .zip(out.chunks_mut((::havoc_core::lanes::LANES * 2usize).max(1)))
-        {
-            if let Some(&w) = ws.iter().find(|w| !w.is_finite()) {
-                return Err(::havoc_core::SolveError::not_finite_at(w));
-            }
-            let buffer = &mut buffer[..ws.len()];
-            Prepared::outputs_batched(self, ws, buffer);
-            for ((w, o), row) in ws
-                .iter()
-                .zip(buffer.iter())
-                .zip(rows.chunks_mut(2usize.max(1)))
-            {
-                let values = o.to_array();
-                if values
-                    .iter()
-                    .chain([&o.input_force])
-                    .any(|v| !(v.re.is_finite() && v.im.is_finite()))
-                {
-                    self.solved(*w)?;
-                    return Err(::havoc_core::SolveError::not_finite_at(*w));
-                }
-                row[..2usize].copy_from_slice(&values);
-            }
+        if let Some(&w) = omegas.iter().find(|w| !w.is_finite()) {
+            return Err(::havoc_core::SolveError::not_finite_at(w));
+        }
+        if let Some(i) = ::havoc_core::lanes::for_each_row(
+            omegas,
+            out,
+            &OutputsBatch(self),
+        ) {
+            self.solved(omegas[i])?;
+            return Err(::havoc_core::SolveError::not_finite_at(omegas[i]));
         }
         Ok(())
     }

@@ -86,6 +86,67 @@ impl Prepared {
             };
         }
     }
+    /// The outputs at the first `count` frequencies of `w` as rows of `rows` (one row of
+    /// the outputs per frequency), stored from the registers and tested finite in them
+    /// (the force too); lanes with an unsafe pivot are redone by the pivoting scalar path.
+    /// The first lane whose values are not all finite, if one is.
+    #[inline(always)]
+    fn outputs_rows_lanes<S: ::havoc_core::lanes::Simd>(
+        &self,
+        simd: S,
+        w: S::f64s,
+        rows: &mut [Complex64],
+        count: usize,
+    ) -> Option<usize> {
+        use ::havoc_core::lanes::{self as ln, CLanes};
+        let mut ok = ln::all_ok(simd);
+        let x = self.dofs_lanes(simd, w, &mut ok);
+        let mut out_T1 = x[0usize];
+        let mut out_T2 = x[1usize];
+        let w2 = ln::mul(simd, w, w);
+        let mut force = CLanes::new(ln::splat(simd, 0.0), ln::splat(simd, 0.0));
+        let mut inertia = CLanes::scaled(simd, &x[0usize], self.fm[0usize]);
+        inertia.add_scaled(simd, &x[1usize], self.fm[1usize]);
+        force.sub_real_lanes(simd, &inertia, w2);
+        let mut parts = simd.add_f64s(force.re, force.im);
+        parts = simd.add_f64s(parts, simd.add_f64s(out_T1.re, out_T1.im));
+        parts = simd.add_f64s(parts, simd.add_f64s(out_T2.re, out_T2.im));
+        let finite = simd
+            .less_than_f64s(simd.abs_f64s(parts), ln::splat(simd, f64::INFINITY));
+        let good = simd.and_m64s(ok, finite);
+        ln::store_strided_pairs(
+            simd,
+            &out_T1,
+            &out_T2,
+            &mut rows[0usize..],
+            2usize,
+            count,
+        );
+        if ln::all_lanes(simd, good) {
+            return None;
+        }
+        let finite_row = |row: &[Complex64], force: Complex64| {
+            row.iter().chain([&force]).all(|v| v.re.is_finite() && v.im.is_finite())
+        };
+        for l in 0..count {
+            if ln::lane_ok(simd, good, l) {
+                continue;
+            }
+            let row = &mut rows[l * 2usize..(l + 1) * 2usize];
+            if ln::lane_ok(simd, ok, l) {
+                if !finite_row(row, force.lane(l)) {
+                    return Some(l);
+                }
+                continue;
+            }
+            let o = self.outputs(ln::lane::<S>(&w, l));
+            row.copy_from_slice(&o.to_array());
+            if !finite_row(row, o.input_force) {
+                return Some(l);
+            }
+        }
+        None
+    }
     /// DOF responses at the first `out.len()` frequencies of `w`.
     #[inline(always)]
     fn responses_lanes<S: ::havoc_core::lanes::Simd>(
@@ -152,6 +213,19 @@ impl ::havoc_core::lanes::BatchKernel for OutputsBatch<'_> {
         out: &mut [Outputs],
     ) {
         self.0.outputs_lanes(simd, w, out)
+    }
+}
+impl ::havoc_core::lanes::RowKernel for OutputsBatch<'_> {
+    const ROW: usize = 2usize;
+    #[inline(always)]
+    fn rows<S: ::havoc_core::lanes::Simd>(
+        &self,
+        simd: S,
+        w: S::f64s,
+        rows: &mut [Complex64],
+        count: usize,
+    ) -> Option<usize> {
+        self.0.outputs_rows_lanes(simd, w, rows, count)
     }
 }
 /// [`Prepared::responses_batched`]'s kernel.
