@@ -182,9 +182,24 @@ fn each_bad_input_is_one_line_and_exit_2() {
     };
     campaign("--samples", "0", "--samples 0: at least one sample");
     campaign("--jobs", "0", "--jobs 0: at least one worker");
-    // Past 200,000 samples a campaign keeps a pilot and about 5 % of the rest (at 1 frequency
-    // and 5 outputs, 10^10 samples would still keep 2.5e9 values).
-    campaign("--samples", "10000000000", "would keep 2.53e9 values");
+    // At most 10^8 samples; and below 200,000 a campaign keeps every |T|: 150,000 samples of
+    // 5 outputs at 2,000 frequencies would keep 1.5e9 values.
+    campaign("--samples", "10000000000", "at most 100000000 samples");
+    one_line_error(
+        &[
+            "montecarlo",
+            m,
+            "--vary",
+            "Kw=normal:5e3N/m:10%",
+            "--freq",
+            "1:500",
+            "--points",
+            "2000",
+            "--samples",
+            "150000",
+        ],
+        "would keep 1.50e9 values",
+    );
     // A model without an input has nothing to sweep or to drive.
     let no_input = tmp(
         "no_input.havoc",

@@ -147,9 +147,19 @@ fn parse_vary(model: &havoc_model::Model, spec: &str) -> Result<Varied, Failure>
 }
 
 /// Runs `havoc montecarlo`.
+/// The most samples a campaign draws: the memory a large one keeps is bounded (the values near
+/// the percentiles, see `montecarlo::kept_values`), so this bounds its time.
+const MAX_SAMPLES: usize = 100_000_000;
+
 pub fn run(args: &Args, out: &mut dyn Write, err: &mut dyn Write) -> Result<(), Failure> {
     if args.samples == 0 {
         return fail("--samples 0: at least one sample is needed");
+    }
+    if args.samples > MAX_SAMPLES {
+        return fail(format!(
+            "--samples {}: at most {MAX_SAMPLES} samples (that many take minutes even on a small model, and their percentiles' sampling error is far below any model's own)",
+            args.samples
+        ));
     }
     let pool = crate::common::worker_pool(args.jobs, err)?;
     let l = load(&args.model, err)?;

@@ -437,7 +437,7 @@ fn run_with_pilot<F: Family>(
             let (table, pilot_redrawn, pilot_unstable) = keep_all(0..pilot)?;
             let mut windows = windows::Windows::from_pilot(&table, row);
             // The pilot's rows first, in parallel blocks of rows; then its table is freed.
-            let mut tally = table
+            let pilot_tallies: Vec<windows::Tally> = table
                 .par_chunks(row * windows::STREAM_CHUNK)
                 .map(|rows| {
                     let mut tally = windows::Tally::new(row);
@@ -446,32 +446,47 @@ fn run_with_pilot<F: Family>(
                     }
                     tally
                 })
-                .reduce(|| windows::Tally::new(row), windows::Tally::merge);
+                .collect();
+            let mut tally = windows::Tally::merge_all(pilot_tallies);
             drop(table);
             let (mut redrawn, mut unstable) = (pilot_redrawn, pilot_unstable);
             // Stretch after stretch, the windows narrowed between them from every value
             // so far (each stretch keeps a smaller share of its values).
             for phase in windows::phases(pilot, samples) {
                 let last = phase.end == samples;
-                let (phase_tally, r, u) = phase
+                // The stretch in a few parts a thread, each tallied in order into a tally
+                // reserved for what its windows can be expected to keep.
+                let parts = 4 * rayon::current_num_threads();
+                let part_len = phase.len().div_ceil(parts).max(1);
+                let parts: Vec<std::ops::Range<usize>> = phase
+                    .clone()
+                    .step_by(part_len)
+                    .map(|start| start..(start + part_len).min(phase.end))
+                    .collect();
+                let folded: Vec<(windows::Tally, usize, usize)> = parts
                     .into_par_iter()
-                    .with_min_len(windows::STREAM_CHUNK)
-                    .try_fold(
-                        || (windows::Tally::new(row), new_scratch(), 0, 0),
-                        |(mut tally, mut scratch, redrawn, unstable), i| {
+                    .map(|part| {
+                        let mut tally = windows::Tally::reserved(&windows, part.len());
+                        let mut scratch = new_scratch();
+                        let (mut redrawn, mut unstable) = (0, 0);
+                        for i in part {
                             let (r, u) =
                                 sample(&mut scratch, i, Sink::Tally(&mut tally, &windows))?;
-                            Ok::<_, MonteCarloError>((tally, scratch, redrawn + r, unstable + u))
-                        },
-                    )
-                    .map(|folded| folded.map(|(tally, _, r, u)| (tally, r, u)))
-                    .try_reduce(
-                        || (windows::Tally::new(row), 0, 0),
-                        |a, b| Ok((a.0.merge(b.0), a.1 + b.1, a.2 + b.2)),
-                    )?;
-                tally = tally.merge(phase_tally);
-                redrawn += r;
-                unstable += u;
+                            redrawn += r;
+                            unstable += u;
+                        }
+                        Ok::<_, MonteCarloError>((tally, redrawn, unstable))
+                    })
+                    .collect::<Result<_, _>>()?;
+                // Every worker's tally and the running one merged at once.
+                let mut tallies = Vec::with_capacity(folded.len() + 1);
+                for (phase_tally, r, u) in folded {
+                    tallies.push(phase_tally);
+                    redrawn += r;
+                    unstable += u;
+                }
+                tallies.push(tally);
+                tally = windows::Tally::merge_all(tallies);
                 if !last {
                     windows = tally.narrow(&windows);
                 }

@@ -6,21 +6,25 @@
 //! count below — the same order statistics, hence the same numbers, as selecting among all
 //! the values. The windows narrow between stretches of the campaign as the values seen
 //! place the percentiles more closely ([`Tally::narrow`]). A million samples of six outputs at
-//! 181 frequencies hold the pilot's 0.43 GB (freed once tallied) and some 0.2 GB of kept
+//! 181 frequencies hold the pilot's 0.17 GB (freed once tallied) and some 0.13 GB of kept
 //! values this way instead of 8.7 GB.
 
 use std::cmp::Ordering;
 
 use super::{order, PERCENTILES};
 
-/// The pilot's size: the first samples, kept whole, that place the windows.
-pub(super) const PILOT: usize = 50_000;
+/// The pilot's size: the first samples, kept whole, that place the windows. Small, since the
+/// windows narrow as the campaign goes on: every pilot value is a |T| formed (`hypot`) and
+/// kept, where later samples form it only near a window (measured on a million-sample
+/// campaign: 20,000 against 50,000 took a tenth less time and 0.27 GB of memory instead of
+/// 0.48).
+pub(super) const PILOT: usize = 20_000;
 
 /// Campaigns of at least this many samples keep windows only: below, keeping everything
-/// costs little more than the pilot.
-pub(super) const WINDOWED_FROM: usize = 4 * PILOT;
+/// costs little more than a pilot and its first stretches.
+pub(super) const WINDOWED_FROM: usize = 200_000;
 
-/// Samples a worker takes at a time in the streaming pass.
+/// Pilot rows a worker tallies at a time.
 pub(super) const STREAM_CHUNK: usize = 4096;
 
 /// The pilot's size for a campaign of `samples`, or None if it keeps every sample.
@@ -29,21 +33,29 @@ pub(super) fn pilot_size(samples: usize) -> Option<usize> {
 }
 
 /// How many values a campaign keeps at once (for a memory check before it runs): every value
-/// below 200,000 samples, else the pilot's and about what the windows hold.
+/// below 200,000 samples, else the most of the pilot's table beside its tally and of
+/// what the windows hold in each stretch (the share of the windows placed from the values
+/// before it, of every value up to its end).
 pub fn kept_values(samples: usize, row: usize) -> f64 {
-    let pilot = PILOT as f64;
     match pilot_size(samples) {
         None => samples as f64 * row as f64,
-        Some(_) => {
-            // The three windows' share of a column: 2·(6σ of the rank) each, σ² = n p (1 − p).
-            let share: f64 = PERCENTILES
+        Some(pilot) => {
+            // The three windows' share of n values: 2·(6σ of the rank + 3) each, σ² = n p (1 − p).
+            let share = |n: usize| -> f64 {
+                let n = n as f64;
+                PERCENTILES
+                    .iter()
+                    .map(|p| {
+                        let q = p / 100.0;
+                        2.0 * (6.0 * (n * q * (1.0 - q)).sqrt() + 3.0) / n
+                    })
+                    .sum()
+            };
+            let most = phases(pilot, samples)
                 .iter()
-                .map(|p| {
-                    let q = p / 100.0;
-                    2.0 * (6.0 * (pilot * q * (1.0 - q)).sqrt() + 3.0) / pilot
-                })
-                .sum();
-            (pilot + share * samples as f64) * row as f64
+                .map(|phase| share(phase.start) * phase.end as f64)
+                .fold(pilot as f64 * (1.0 + share(pilot)), f64::max);
+            most * row as f64
         }
     }
 }
@@ -61,6 +73,9 @@ pub(super) struct Windows {
     squared_lo: Vec<f32>,
     /// See `squared_lo`.
     squared_hi: Vec<f32>,
+    /// The share of a column's values each percentile's window is expected to keep: its
+    /// width in ranks among the values it was placed by.
+    share: [f64; 3],
 }
 
 /// The relative error |z|² = re² + im² may have against the square of |z| as `hypot` rounds
@@ -94,11 +109,16 @@ impl Windows {
     /// The windows from a pilot's rows (`row` values a sample; NaN values, of unstable
     /// samples, left out).
     pub(super) fn from_pilot(table: &[f64], row: usize) -> Windows {
-        Windows::from_bounds(super::per_column(table, row, bounds_of))
+        let samples = table.len() / row;
+        Windows::from_bounds(super::per_column(table, row, bounds_of), samples)
     }
 
-    /// The windows of the given bounds, a column's three at a time.
-    fn from_bounds(bounds: Vec<[(f64, f64); 3]>) -> Windows {
+    /// The windows of the given bounds, a column's three at a time, placed by `samples` rows.
+    fn from_bounds(bounds: Vec<[(f64, f64); 3]>, samples: usize) -> Windows {
+        let share = match samples {
+            0 => [1.0; 3],
+            n => window_ranks(n).map(|[lo, hi]| (hi + 1 - lo) as f64 / n as f64),
+        };
         let row = bounds.len();
         let mut squared_lo = vec![0.0; 3 * row];
         let mut squared_hi = vec![0.0; 3 * row];
@@ -116,6 +136,7 @@ impl Windows {
             bounds,
             squared_lo,
             squared_hi,
+            share,
         }
     }
 }
@@ -205,6 +226,20 @@ impl Tally {
         }
     }
 
+    /// An empty tally of the columns of `windows`, its kept values' vectors reserved for what
+    /// the windows can be expected to keep of `samples` rows (and a quarter more), so that
+    /// they are not grown and copied as they fill.
+    pub(super) fn reserved(windows: &Windows, samples: usize) -> Tally {
+        let mut tally = Tally::new(windows.bounds.len());
+        let capacity = windows
+            .share
+            .map(|share| (1.25 * share * samples as f64).ceil() as usize + 8);
+        for (w, kept) in tally.kept.iter_mut().enumerate() {
+            kept.reserve_exact(capacity[w % 3]);
+        }
+        tally
+    }
+
     /// Starts a row: the counts of the rows before it are folded into the totals if another
     /// row could overflow them.
     fn start_row(&mut self) {
@@ -232,8 +267,21 @@ impl Tally {
     /// Adds the values of the columns from `first` to the row [`Tally::add_magnitudes`]
     /// started.
     pub(super) fn add_rest(&mut self, windows: &Windows, first: usize, values: &[f64]) {
+        let row = self.invalid.len();
         for (c, &v) in (first..).zip(values) {
-            self.add_one(windows, c, v);
+            if v.is_nan() {
+                self.invalid[c] += 1;
+                continue;
+            }
+            // As `place`, but the count below without a branch (below the median's window is
+            // a coin toss); a branch only for the few values inside.
+            for (k, &(lo, hi)) in windows.bounds[c].iter().enumerate() {
+                let below = v.total_cmp(&lo) == Ordering::Less;
+                self.below[k * row + c] += u32::from(below);
+                if !below & (v.total_cmp(&hi) != Ordering::Greater) {
+                    self.kept[c * 3 + k].push(v);
+                }
+            }
         }
     }
 
@@ -292,9 +340,12 @@ impl Tally {
             // Not finite, or small enough to have underflowed: NaN, which no compare below
             // counts, and left to the closer look whole.
             let plain = s < f64::INFINITY && s > SQUARE_FLOOR;
-            let s = if plain { s } else { f64::NAN };
-            let (l0, l1, l2) = (f64::from(lo0[c]), f64::from(lo1[c]), f64::from(lo2[c]));
-            let (h0, h1, h2) = (f64::from(hi0[c]), f64::from(hi1[c]), f64::from(hi2[c]));
+            // Compared in single precision, as the bounds are: rounding is monotone, so a
+            // rounded square below a bound (an f32 itself) is from a square below it, and
+            // one above from a square above it; one equal to a bound is looked at closer.
+            let s = if plain { s as f32 } else { f32::NAN };
+            let (l0, l1, l2) = (lo0[c], lo1[c], lo2[c]);
+            let (h0, h1, h2) = (hi0[c], hi1[c], hi2[c]);
             below0[c] += u32::from(s < l0);
             below1[c] += u32::from(s < l1);
             below2[c] += u32::from(s < l2);
@@ -328,9 +379,11 @@ impl Tally {
                     self.add_one(windows, c, v);
                     continue;
                 }
+                // The same single-precision test as the pass that marked it.
+                let square = square as f32;
                 for (k, &window) in windows.bounds[c].iter().enumerate() {
-                    let lo2 = f64::from(windows.squared_lo[k * row + c]);
-                    let hi2 = f64::from(windows.squared_hi[k * row + c]);
+                    let lo2 = windows.squared_lo[k * row + c];
+                    let hi2 = windows.squared_hi[k * row + c];
                     // Counted already if surely below; otherwise decided by |z| itself.
                     if square < lo2 || square > hi2 {
                         continue;
@@ -434,27 +487,42 @@ impl Tally {
             }
             bounds.push(b);
         }
-        Windows::from_bounds(bounds)
+        Windows::from_bounds(bounds, self.rows as usize)
     }
 
-    /// Two tallies as one.
-    pub(super) fn merge(mut self, mut other: Tally) -> Tally {
-        self.fold();
-        other.fold();
-        self.rows += other.rows;
-        for (a, b) in self.invalid.iter_mut().zip(&other.invalid) {
-            *a += b;
+    /// Tallies (of the same windows, at least one) as one: each window's kept values moved
+    /// once into the largest of its vectors, grown to its total at once — where merging them
+    /// in pairs would grow and copy them again at every level (measured: a Monte Carlo spent
+    /// 6 % of its time growing vectors in pairwise merges).
+    pub(super) fn merge_all(mut tallies: Vec<Tally>) -> Tally {
+        for tally in &mut tallies {
+            tally.fold();
         }
-        for (a, b) in self.below_total.iter_mut().zip(&other.below_total) {
-            *a += b;
-        }
-        for (a, b) in self.kept.iter_mut().zip(other.kept.iter_mut()) {
-            if a.len() < b.len() {
-                std::mem::swap(a, b);
+        let mut merged = tallies.pop().expect("a tally to merge into");
+        for tally in &tallies {
+            merged.rows += tally.rows;
+            for (a, b) in merged.invalid.iter_mut().zip(&tally.invalid) {
+                *a += b;
             }
-            a.append(b);
+            for (a, b) in merged.below_total.iter_mut().zip(&tally.below_total) {
+                *a += b;
+            }
         }
-        self
+        for (w, kept) in merged.kept.iter_mut().enumerate() {
+            let mut parts: Vec<&mut Vec<f64>> =
+                tallies.iter_mut().map(|t| &mut t.kept[w]).collect();
+            let total = kept.len() + parts.iter().map(|p| p.len()).sum::<usize>();
+            if let Some(largest) = parts.iter_mut().max_by_key(|p| p.len()) {
+                if largest.len() > kept.len() {
+                    std::mem::swap(*largest, kept);
+                }
+            }
+            kept.reserve_exact(total - kept.len());
+            for part in parts {
+                kept.append(part);
+            }
+        }
+        merged
     }
 
     /// Each column's percentiles as [`super::percentile`] gives them on all its values, or
