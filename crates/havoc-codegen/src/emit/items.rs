@@ -467,14 +467,27 @@ fn simd_items(
             #lane_dofs
         }
 
-        /// Outputs at the first `out.len()` frequencies of `w`; lanes
-        /// with an unsafe pivot are redone by the pivoting scalar path.
+        /// The outputs and the input force at the frequencies of `w` in registers, and the
+        /// lanes whose pivots were all safe: what both ways of handing them out start from.
         #[inline(always)]
-        fn outputs_lanes<S: ::havoc_core::lanes::Simd>(&self, simd: S, w: S::f64s, out: &mut [Outputs]) {
+        fn output_registers<S: ::havoc_core::lanes::Simd>(
+            &self,
+            simd: S,
+            w: S::f64s,
+        ) -> (S::m64s, [::havoc_core::lanes::CLanes<S>; #n_out], ::havoc_core::lanes::CLanes<S>) {
             use ::havoc_core::lanes::{self as ln, CLanes};
             let mut ok = ln::all_ok(simd);
             let x = self.dofs_lanes(simd, w, &mut ok);
             #lane_outputs
+            (ok, [#(#lane_out_idents),*], force)
+        }
+
+        /// Outputs at the first `out.len()` frequencies of `w`; lanes
+        /// with an unsafe pivot are redone by the pivoting scalar path.
+        #[inline(always)]
+        fn outputs_lanes<S: ::havoc_core::lanes::Simd>(&self, simd: S, w: S::f64s, out: &mut [Outputs]) {
+            use ::havoc_core::lanes as ln;
+            let (ok, [#(#lane_out_idents),*], force) = self.output_registers(simd, w);
             #(let #lane_out_idents = #lane_out_idents.interleaved(simd);)*
             let force = force.interleaved(simd);
             let all = ln::all_lanes(simd, ok);
@@ -496,10 +509,8 @@ fn simd_items(
         /// The first lane whose values are not all finite, if one is.
         #[inline(always)]
         fn outputs_rows_lanes<S: ::havoc_core::lanes::Simd>(&self, simd: S, w: S::f64s, rows: &mut [Complex64], count: usize) -> Option<usize> {
-            use ::havoc_core::lanes::{self as ln, CLanes};
-            let mut ok = ln::all_ok(simd);
-            let x = self.dofs_lanes(simd, w, &mut ok);
-            #lane_outputs
+            use ::havoc_core::lanes as ln;
+            let (ok, [#(#lane_out_idents),*], force) = self.output_registers(simd, w);
             // Finite unless some part is not (or finite parts overflow the sum: looked at
             // again below), in adds that leave the multiply units alone.
             let mut parts = simd.add_f64s(force.re, force.im);

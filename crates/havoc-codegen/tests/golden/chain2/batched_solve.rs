@@ -51,14 +51,17 @@ impl Prepared {
         y_x1.sub_mul(simd, &l_x2_x1, &y_x2);
         [y_x1, y_x2]
     }
-    /// Outputs at the first `out.len()` frequencies of `w`; lanes
-    /// with an unsafe pivot are redone by the pivoting scalar path.
+    /// The outputs and the input force at the frequencies of `w` in registers, and the
+    /// lanes whose pivots were all safe: what both ways of handing them out start from.
     #[inline(always)]
-    fn outputs_lanes<S: ::havoc_core::lanes::Simd>(
+    fn output_registers<S: ::havoc_core::lanes::Simd>(
         &self,
         simd: S,
         w: S::f64s,
-        out: &mut [Outputs],
+    ) -> (
+        S::m64s,
+        [::havoc_core::lanes::CLanes<S>; 2usize],
+        ::havoc_core::lanes::CLanes<S>,
     ) {
         use ::havoc_core::lanes::{self as ln, CLanes};
         let mut ok = ln::all_ok(simd);
@@ -70,6 +73,19 @@ impl Prepared {
         let mut inertia = CLanes::scaled(simd, &x[0usize], self.fm[0usize]);
         inertia.add_scaled(simd, &x[1usize], self.fm[1usize]);
         force.sub_real_lanes(simd, &inertia, w2);
+        (ok, [out_T1, out_T2], force)
+    }
+    /// Outputs at the first `out.len()` frequencies of `w`; lanes
+    /// with an unsafe pivot are redone by the pivoting scalar path.
+    #[inline(always)]
+    fn outputs_lanes<S: ::havoc_core::lanes::Simd>(
+        &self,
+        simd: S,
+        w: S::f64s,
+        out: &mut [Outputs],
+    ) {
+        use ::havoc_core::lanes as ln;
+        let (ok, [out_T1, out_T2], force) = self.output_registers(simd, w);
         let out_T1 = out_T1.interleaved(simd);
         let out_T2 = out_T2.interleaved(simd);
         let force = force.interleaved(simd);
@@ -98,16 +114,8 @@ impl Prepared {
         rows: &mut [Complex64],
         count: usize,
     ) -> Option<usize> {
-        use ::havoc_core::lanes::{self as ln, CLanes};
-        let mut ok = ln::all_ok(simd);
-        let x = self.dofs_lanes(simd, w, &mut ok);
-        let mut out_T1 = x[0usize];
-        let mut out_T2 = x[1usize];
-        let w2 = ln::mul(simd, w, w);
-        let mut force = CLanes::new(ln::splat(simd, 0.0), ln::splat(simd, 0.0));
-        let mut inertia = CLanes::scaled(simd, &x[0usize], self.fm[0usize]);
-        inertia.add_scaled(simd, &x[1usize], self.fm[1usize]);
-        force.sub_real_lanes(simd, &inertia, w2);
+        use ::havoc_core::lanes as ln;
+        let (ok, [out_T1, out_T2], force) = self.output_registers(simd, w);
         let mut parts = simd.add_f64s(force.re, force.im);
         parts = simd.add_f64s(parts, simd.add_f64s(out_T1.re, out_T1.im));
         parts = simd.add_f64s(parts, simd.add_f64s(out_T2.re, out_T2.im));
