@@ -67,11 +67,17 @@ impl<T> SymSparse<T> {
 
     /// The entry at (i, j) or (j, i), if stored.
     pub fn get(&self, i: usize, j: usize) -> Option<&T> {
+        self.position(i, j).map(|at| &self.values[at])
+    }
+
+    /// Where the entry at (i, j) or (j, i) is in [`SymSparse::values`], if stored: the same
+    /// place in every matrix of this pattern.
+    pub fn position(&self, i: usize, j: usize) -> Option<usize> {
         let (i, j) = if i <= j { (i, j) } else { (j, i) };
         let p = &*self.pattern;
         let range = p.starts[i]..p.starts[i + 1];
         let at = p.columns[range.clone()].binary_search(&j).ok()?;
-        Some(&self.values[range.start + at])
+        Some(range.start + at)
     }
 
     /// The stored entries (row ≤ column), row by row, columns ascending.

@@ -199,6 +199,8 @@ impl Builder {
 #[derive(Clone, Debug)]
 pub struct EquationsTape {
     tape: Tape,
+    /// K's entries alone (what a stability check reads).
+    stiffness: Tape,
     /// The matrices' patterns, to lay their values on.
     patterns: [crate::SymSparse<()>; 3],
     n: usize,
@@ -213,6 +215,7 @@ impl EquationsTape {
     pub fn new(eqs: &Equations) -> EquationsTape {
         EquationsTape {
             tape: Tape::new(eqs.expressions()),
+            stiffness: Tape::new(eqs.k.values()),
             patterns: [&eqs.m, &eqs.c, &eqs.k].map(|mat| mat.map(|_| ())),
             n: eqs.n(),
             n_outputs: eqs.outputs.len(),
@@ -225,7 +228,8 @@ impl EquationsTape {
     /// only fixed parameters computed once at `params`.
     pub fn with_fixed(&self, params: &[f64], fixed: impl Fn(usize) -> bool) -> EquationsTape {
         EquationsTape {
-            tape: self.tape.with_fixed(params, fixed),
+            tape: self.tape.with_fixed(params, &fixed),
+            stiffness: self.stiffness.with_fixed(params, &fixed),
             ..self.clone()
         }
     }
@@ -274,6 +278,23 @@ impl EquationsTape {
         if let Some(drive_point) = &mut out.drive_point {
             drive_point.copy_from_slice(take(n));
         }
+    }
+
+    /// K's entries alone at `params` into `out.k` (the rest of `out` left as it was, or
+    /// zero where `out` is not of this tape's layout), equal bit for bit to
+    /// [`EquationsTape::evaluate_into`]'s: what a stability check reads, for a back end that
+    /// makes the rest of the equations itself (a compiled model).
+    pub fn evaluate_stiffness_into(
+        &self,
+        params: &[f64],
+        work: &mut TapeWork,
+        out: &mut Evaluated,
+    ) {
+        if !self.made(out) {
+            *out = self.blank();
+        }
+        self.stiffness
+            .eval_into(params, &mut work.scratch, out.k.values_mut());
     }
 
     /// Whether `out` has this tape's layout: its matrices on the same patterns.
@@ -346,8 +367,7 @@ mod tests {
 
     /// Same values as walking each entry's tree, bit for bit, at the defaults
     /// and at parameters spread over ×0.5..×2 of them, for every bundled model
-    /// and test fixture; with fewer instructions than tree nodes where the
-    /// entries share subexpressions.
+    /// and test fixture; K's entries alone too.
     #[test]
     fn the_tape_evaluates_the_equations_exactly() {
         let mut state = 0x9e37_79b9_7f4a_7c15_u64;
@@ -392,6 +412,13 @@ mod tests {
                 }
                 fixed.evaluate_into(&others, &mut work, &mut reused);
                 assert_eq!(reused, expected, "{file:?} with fixed parameters");
+                // K alone, over another set's equations: its entries, the rest untouched.
+                let mut stiffness = tape.evaluate(&defaults);
+                let untouched = stiffness.clone();
+                fixed.evaluate_stiffness_into(&others, &mut work, &mut stiffness);
+                assert_eq!(stiffness.k, expected.k, "{file:?}: K alone");
+                stiffness.k = untouched.k.clone();
+                assert_eq!(stiffness, untouched, "{file:?}: only K written");
             }
         }
     }

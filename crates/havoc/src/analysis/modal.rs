@@ -210,43 +210,83 @@ pub fn stiffness_inertia(
     plan: &havoc_model::plan::Plan,
     k: &havoc_model::SymSparse<f64>,
 ) -> StiffnessInertia {
-    let mut work: Vec<f64> = plan
-        .slots
-        .iter()
-        .map(|&(r, c)| k.at(plan.order[r], plan.order[c]))
-        .collect();
-    let scale_sq: Vec<f64> = (0..plan.n)
-        .map(|col| {
+    StiffnessCheck::new(plan, k).inertia(plan, k)
+}
+
+/// [`stiffness_inertia`] of many matrices K of one pattern along one plan (a loop over
+/// parameter sets): where each slot of the factor reads K's stored values found once, and
+/// the factor's buffers kept.
+#[derive(Clone, Debug)]
+pub struct StiffnessCheck {
+    /// The pattern the places are of.
+    pattern: havoc_model::SymSparse<()>,
+    /// Each slot's place in K's stored values (None: fill-in, starting at zero).
+    places: Vec<Option<usize>>,
+    work: Vec<f64>,
+    scale_sq: Vec<f64>,
+}
+
+impl StiffnessCheck {
+    /// The check of matrices on `k`'s pattern along `plan`.
+    pub fn new<T>(plan: &havoc_model::plan::Plan, k: &havoc_model::SymSparse<T>) -> Self {
+        StiffnessCheck {
+            pattern: k.map(|_| ()),
+            places: plan
+                .slots
+                .iter()
+                .map(|&(r, c)| k.position(plan.order[r], plan.order[c]))
+                .collect(),
+            work: Vec::with_capacity(plan.slots.len()),
+            scale_sq: Vec::with_capacity(plan.n),
+        }
+    }
+
+    /// `k`'s inertia, as [`stiffness_inertia`] gives it (`k` on another pattern than the
+    /// check's: the check made again for it).
+    pub fn inertia(
+        &mut self,
+        plan: &havoc_model::plan::Plan,
+        k: &havoc_model::SymSparse<f64>,
+    ) -> StiffnessInertia {
+        if !k.shares_pattern(&self.pattern) || self.places.len() != plan.slots.len() {
+            *self = StiffnessCheck::new(plan, k);
+        }
+        let values = k.values();
+        let work = &mut self.work;
+        work.clear();
+        work.extend(self.places.iter().map(|p| p.map_or(0.0, |p| values[p])));
+        self.scale_sq.clear();
+        self.scale_sq.extend((0..plan.n).map(|col| {
             plan.columns[col]
                 .iter()
                 .map(|&(_, s)| work[s] * work[s])
                 .sum::<f64>()
                 + work[plan.diag[col]].powi(2)
-        })
-        .collect();
-    let mut negative = 0;
-    for col in 0..plan.n {
-        let d = work[plan.diag[col]];
-        if !havoc_core::pivot_ok(num_complex::Complex64::new(d, 0.0), scale_sq[col]) {
-            return StiffnessInertia::Undecided;
-        }
-        if d < 0.0 {
-            negative += 1;
-        }
-        for (ik, row_updates) in &plan.updates[col] {
-            let l = work[*ik] / d;
-            for &(ij, jk) in row_updates {
-                work[ij] -= l * work[jk];
+        }));
+        let mut negative = 0;
+        for col in 0..plan.n {
+            let d = work[plan.diag[col]];
+            if !havoc_core::pivot_ok(num_complex::Complex64::new(d, 0.0), self.scale_sq[col]) {
+                return StiffnessInertia::Undecided;
+            }
+            if d < 0.0 {
+                negative += 1;
+            }
+            for (ik, row_updates) in &plan.updates[col] {
+                let l = work[*ik] / d;
+                for &(ij, jk) in row_updates {
+                    work[ij] -= l * work[jk];
+                }
+            }
+            for &(_, s) in &plan.columns[col] {
+                work[s] /= d;
             }
         }
-        for &(_, s) in &plan.columns[col] {
-            work[s] /= d;
+        if negative == 0 {
+            StiffnessInertia::PositiveDefinite
+        } else {
+            StiffnessInertia::Negative(negative)
         }
-    }
-    if negative == 0 {
-        StiffnessInertia::PositiveDefinite
-    } else {
-        StiffnessInertia::Negative(negative)
     }
 }
 

@@ -28,6 +28,13 @@ pub trait Family: Sync {
     fn renew(&self, response: &mut Self::Response, values: &[f64], system: &Evaluated) {
         *response = self.at(values, system);
     }
+
+    /// Whether [`Family::at`] reads `system` beyond its stiffness matrix K (which the
+    /// stability check reads): a back end that makes its equations itself from the values
+    /// (a compiled model) is given K's entries alone where the set is stable.
+    fn reads_equations(&self) -> bool {
+        true
+    }
 }
 
 /// The interpreter: a [`Solver`] per parameter set on one plan.
@@ -85,6 +92,10 @@ where
 
     fn at(&self, values: &[f64], _system: &Evaluated) -> R {
         (self.0)(values)
+    }
+
+    fn reads_equations(&self) -> bool {
+        false
     }
 }
 

@@ -19,6 +19,7 @@ mod windows;
 
 pub use windows::kept_values;
 
+use crate::modal::{StiffnessCheck, StiffnessInertia};
 use crate::solve::family::{Family, Interpreted};
 use crate::sweep::{band_rms, Grid, GridError};
 use havoc_core::SolveError;
@@ -181,6 +182,8 @@ struct Scratch<R> {
     system: havoc_model::Evaluated,
     /// The tape's buffers.
     tape: TapeWork,
+    /// The stability check's.
+    stiffness: StiffnessCheck,
     /// One sample's outputs over a grid, output-minor.
     batched: Vec<Complex64>,
     /// One output's |T| over the band-RMS frequencies.
@@ -192,6 +195,7 @@ struct Scratch<R> {
 
 impl<R> Scratch<R> {
     fn new(
+        plan: &crate::plan::Plan,
         system: havoc_model::Evaluated,
         values: usize,
         band_points: usize,
@@ -199,6 +203,7 @@ impl<R> Scratch<R> {
     ) -> Scratch<R> {
         Scratch {
             response: None,
+            stiffness: StiffnessCheck::new(plan, &system.k),
             system,
             tape: TapeWork::default(),
             batched: vec![Complex64::new(0.0, 0.0); values],
@@ -354,18 +359,37 @@ fn run_with_pilot<F: Family>(
     let first_unstable: std::sync::Mutex<Option<(usize, Vec<f64>)>> = Default::default();
     let new_scratch = || {
         Scratch::new(
+            &plan,
             tape.evaluate(base),
             n_out * most_points,
             rms_freqs.as_ref().map_or(0, Vec::len),
             n_out,
         )
     };
+    // Whether the model is unstable at `values`, evaluated into the scratch's system: in
+    // whole where the family reads it or K cannot prove stability alone, else K's entries
+    // only (the common case of a compiled model).
+    let is_unstable = |values: &[f64], scratch: &mut Scratch<F::Response>| {
+        let (work, system) = (&mut scratch.tape, &mut scratch.system);
+        let whole = family.reads_equations();
+        if whole {
+            tape.evaluate_into(values, work, system);
+        } else {
+            tape.evaluate_stiffness_into(values, work, system);
+        }
+        if scratch.stiffness.inertia(&plan, &system.k) == StiffnessInertia::PositiveDefinite {
+            return false;
+        }
+        if !whole {
+            tape.evaluate_into(values, work, system);
+        }
+        crate::modal::is_unstable(&plan, system, &eqs.massless)
+    };
     // Sample i's row into `sink` (a row of NaN where the model is unstable there, which a
     // tally leaves out): the draws it rejected and whether it was unstable.
     let sample = |scratch: &mut Scratch<F::Response>, i: usize, sink: Sink<'_>| {
         let values = draw_valid(varied, base, seed, i, valid, &mut scratch.redrawn)?;
-        tape.evaluate_into(&values, &mut scratch.tape, &mut scratch.system);
-        if crate::modal::is_unstable(&plan, &scratch.system, &eqs.massless) {
+        if is_unstable(&values, scratch) {
             if let Sink::Row(out) = sink {
                 out.fill(f64::NAN);
             }

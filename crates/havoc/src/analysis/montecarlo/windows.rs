@@ -6,8 +6,8 @@
 //! count below — the same order statistics, hence the same numbers, as selecting among all
 //! the values. The windows narrow between stretches of the campaign as the values seen
 //! place the percentiles more closely ([`Tally::narrow`]). A million samples of six outputs at
-//! 181 frequencies hold the pilot's 0.17 GB (freed once tallied) and some 0.13 GB of kept
-//! values this way instead of 8.7 GB.
+//! 181 frequencies hold the pilot's 43 MB (freed once tallied) and the kept values this way
+//! (the benchmark's process peaks at 0.19 GB) instead of 8.7 GB.
 
 use std::cmp::Ordering;
 
@@ -15,10 +15,16 @@ use super::{order, PERCENTILES};
 
 /// The pilot's size: the first samples, kept whole, that place the windows. Small, since the
 /// windows narrow as the campaign goes on: every pilot value is a |T| formed (`hypot`) and
-/// kept, where later samples form it only near a window (measured on a million-sample
-/// campaign: 20,000 against 50,000 took a tenth less time and 0.27 GB of memory instead of
-/// 0.48).
-pub(super) const PILOT: usize = 20_000;
+/// kept, where later samples form it only near a window. Counting the values a campaign
+/// forms |T| of (the pilot's, and each stretch's share of its windows), a million samples
+/// form 30 per cent fewer with a pilot of 5,000 and stretches that double (see
+/// [`STRETCH_GROWTH`]) than with 20,000 and stretches that triple (measured with the stability
+/// check of K alone beside it: 3.3-3.8 s became 2.7-3.1 s, peak RSS 237 -> 189 MB).
+pub(super) const PILOT: usize = 5_000;
+
+/// Each stretch of a windowed campaign ends at this many times where it starts: the windows
+/// are narrowed this often (more often, each narrowing re-ranks the kept values again).
+const STRETCH_GROWTH: usize = 2;
 
 /// Campaigns of at least this many samples keep windows only: below, keeping everything
 /// costs little more than a pilot and its first stretches.
@@ -65,18 +71,28 @@ pub fn kept_values(samples: usize, row: usize) -> f64 {
 pub(super) struct Windows {
     bounds: Vec<[(f64, f64); 3]>,
     /// Bounds of |z|² in single precision, rounded outwards from the squared bounds widened by
-    /// [`SQUARE_SLACK`], percentile-major (`[k * row + c]`, so that one sample's row is
-    /// compared column after column in SIMD registers): |z|² below `squared_lo` (above
-    /// `squared_hi`) puts |z| below (above) the window for certain, without computing |z|.
-    /// Single precision halves what a sample's pass reads; rounding outwards only widens the
-    /// band that gets a closer look.
-    squared_lo: Vec<f32>,
-    /// See `squared_lo`.
-    squared_hi: Vec<f32>,
+    /// [`SQUARE_SLACK`], in groups of [`GROUP`] columns: |z|² below a low bound (above a high
+    /// one) puts |z| below (above) the window for certain, without computing |z|. Single
+    /// precision halves what a sample's pass reads; rounding outwards only widens the band
+    /// that gets a closer look.
+    squared: Vec<GroupBounds>,
     /// The share of a column's values each percentile's window is expected to keep: its
     /// width in ranks among the values it was placed by.
     share: [f64; 3],
 }
+
+/// Columns a group of the tally's pass holds: one SIMD register of single-precision bounds
+/// (AVX2; two groups an AVX-512 register).
+const GROUP: usize = 8;
+
+/// A group's squared bounds, `[k][column]` for the low bounds of windows k = 0, 1, 2 and
+/// `[3 + k][column]` for the high ones: one stream through memory for the whole pass, where
+/// a list per bound was six (measured: the pass, bound by its loads, took a sixth of a Monte
+/// Carlo's time that way).
+type GroupBounds = [[f32; GROUP]; 6];
+
+/// A group's counts below the windows, `[k][column]`.
+type GroupCounts = [[u8; GROUP]; 3];
 
 /// The relative error |z|² = re² + im² may have against the square of |z| as `hypot` rounds
 /// it (a few units in the last place), with a wide margin.
@@ -119,25 +135,30 @@ impl Windows {
             0 => [1.0; 3],
             n => window_ranks(n).map(|[lo, hi]| (hi + 1 - lo) as f64 / n as f64),
         };
-        let row = bounds.len();
-        let mut squared_lo = vec![0.0; 3 * row];
-        let mut squared_hi = vec![0.0; 3 * row];
+        // Columns past the row (a last group's) compare false with everything: NaN bounds.
+        let mut squared = vec![[[f32::NAN; GROUP]; 6]; bounds.len().div_ceil(GROUP)];
         for (c, b) in bounds.iter().enumerate() {
+            let group = &mut squared[c / GROUP];
             for (k, &(lo, hi)) in b.iter().enumerate() {
-                squared_lo[k * row + c] = if lo > 0.0 {
+                group[k][c % GROUP] = if lo > 0.0 {
                     f32_at_or_below(lo * lo * (1.0 - SQUARE_SLACK))
                 } else {
                     f32::NEG_INFINITY
                 };
-                squared_hi[k * row + c] = f32_at_or_above(hi * hi * (1.0 + SQUARE_SLACK));
+                group[3 + k][c % GROUP] = f32_at_or_above(hi * hi * (1.0 + SQUARE_SLACK));
             }
         }
         Windows {
             bounds,
-            squared_lo,
-            squared_hi,
+            squared,
             share,
         }
+    }
+
+    /// Column c's squared bounds of window k.
+    fn squared(&self, c: usize, k: usize) -> (f32, f32) {
+        let group = &self.squared[c / GROUP];
+        (group[k][c % GROUP], group[3 + k][c % GROUP])
     }
 }
 
@@ -174,36 +195,70 @@ fn window_ranks(n: usize) -> [[usize; 2]; 3] {
     })
 }
 
-/// The stretches of a windowed campaign after its pilot of `pilot` samples: each three
-/// times as long as every sample before it together, the windows narrowed between them (see
+/// The stretches of a windowed campaign after its pilot of `pilot` samples: each ending at
+/// [`STRETCH_GROWTH`] times where it starts, the windows narrowed between them (see
 /// [`Tally::narrow`]), the last ending at `samples`.
 pub(super) fn phases(pilot: usize, samples: usize) -> Vec<std::ops::Range<usize>> {
     let mut phases = Vec::new();
     let mut start = pilot;
     while start < samples {
-        let end = start.saturating_mul(3).min(samples).max(start + 1);
+        let end = start
+            .saturating_mul(STRETCH_GROWTH)
+            .min(samples)
+            .max(start + 1);
         phases.push(start..end);
         start = end;
     }
     phases
 }
 
+/// The branch-free pass of [`Tally::add_magnitudes`] over one group of columns: |z|²,
+/// counted below each window where it is surely below it, and the column marked where it
+/// needs a closer look (|z|² near a window, not finite, or so small it may have underflowed).
+#[inline(always)]
+fn mark_and_count_group(
+    values: &[num_complex::Complex64; GROUP],
+    bounds: &GroupBounds,
+    below: &mut GroupCounts,
+    near: &mut [u8; GROUP],
+) {
+    for c in 0..GROUP {
+        let z = values[c];
+        let s = z.re * z.re + z.im * z.im;
+        // Not finite, or small enough to have underflowed: NaN, which no compare below
+        // counts, and left to the closer look whole.
+        let plain = s < f64::INFINITY && s > SQUARE_FLOOR;
+        // Compared in single precision, as the bounds are: rounding is monotone, so a
+        // rounded square below a bound (an f32 itself) is from a square below it, and one
+        // above from a square above it; one equal to a bound is looked at closer.
+        let s = if plain { s as f32 } else { f32::NAN };
+        let mut inside = false;
+        for k in 0..3 {
+            let (lo, hi) = (bounds[k][c], bounds[3 + k][c]);
+            below[k][c] += u8::from(s < lo);
+            inside |= (s >= lo) & (s <= hi);
+        }
+        near[c] = u8::from(inside | !plain);
+    }
+}
+
 /// Counts below and values inside the windows, per column and percentile.
 ///
 /// A sample's pass reads its values, the windows' single-precision bounds and the counts
-/// below them once each, and writes the counts: 32-bit counts (folded into 64-bit totals
-/// before they could overflow), and no count of valid values per column — a column's valid
-/// values are the rows added less its NaN values, which are rare and counted apart.
+/// below them once each, and writes the counts: 8-bit counts (a quarter of the traffic of
+/// 32-bit ones, folded into 64-bit totals every 255 rows, before they could overflow), and no
+/// count of valid values per column — a column's valid values are the rows added less its
+/// NaN values, which are rare and counted apart.
 pub(super) struct Tally {
     /// Rows added.
     rows: u64,
     /// NaN values (unstable samples are not added at all), per column.
     invalid: Vec<u64>,
-    /// Values below each window since the last fold into `below_total`, percentile-major
-    /// (`[k * row + c]`, as [`Windows`]).
-    below: Vec<u32>,
+    /// Values below each window since the last fold into `below_total`, in groups of
+    /// columns as [`Windows`]' squared bounds.
+    below: Vec<GroupCounts>,
     /// Rows added since `below` was last folded into `below_total`.
-    pending: u32,
+    pending: u8,
     /// Values below each window before the last fold.
     below_total: Vec<u64>,
     /// The values inside each window, `[c * 3 + k]`.
@@ -218,7 +273,7 @@ impl Tally {
         Tally {
             rows: 0,
             invalid: vec![0; row],
-            below: vec![0; row * 3],
+            below: vec![[[0; GROUP]; 3]; row.div_ceil(GROUP)],
             pending: 0,
             below_total: vec![0; row * 3],
             kept: (0..row * 3).map(|_| Vec::new()).collect(),
@@ -243,17 +298,21 @@ impl Tally {
     /// Starts a row: the counts of the rows before it are folded into the totals if another
     /// row could overflow them.
     fn start_row(&mut self) {
-        if self.pending == u32::MAX {
+        if self.pending == u8::MAX {
             self.fold();
         }
         self.pending += 1;
         self.rows += 1;
     }
 
-    /// Folds the 32-bit counts into the totals.
+    /// Folds the 8-bit counts into the totals.
     fn fold(&mut self) {
-        for (total, count) in self.below_total.iter_mut().zip(self.below.iter_mut()) {
-            *total += u64::from(std::mem::take(count));
+        let row = self.invalid.len();
+        for c in 0..row {
+            for k in 0..3 {
+                let count = &mut self.below[c / GROUP][k][c % GROUP];
+                self.below_total[k * row + c] += u64::from(std::mem::take(count));
+            }
         }
         self.pending = 0;
     }
@@ -267,7 +326,6 @@ impl Tally {
     /// Adds the values of the columns from `first` to the row [`Tally::add_magnitudes`]
     /// started.
     pub(super) fn add_rest(&mut self, windows: &Windows, first: usize, values: &[f64]) {
-        let row = self.invalid.len();
         for (c, &v) in (first..).zip(values) {
             if v.is_nan() {
                 self.invalid[c] += 1;
@@ -277,7 +335,7 @@ impl Tally {
             // a coin toss); a branch only for the few values inside.
             for (k, &(lo, hi)) in windows.bounds[c].iter().enumerate() {
                 let below = v.total_cmp(&lo) == Ordering::Less;
-                self.below[k * row + c] += u32::from(below);
+                self.below[c / GROUP][k][c % GROUP] += u8::from(below);
                 if !below & (v.total_cmp(&hi) != Ordering::Greater) {
                     self.kept[c * 3 + k].push(v);
                 }
@@ -293,8 +351,8 @@ impl Tally {
     /// in one SIMD register, and whether a value is below the median's window — a coin toss —
     /// is not a branch mispredicted half the time): |z|², counted below each window where it
     /// is surely below it, and the column marked where it needs a closer look (|z|² near a
-    /// window, not finite, or so small it may have underflowed). The marked columns (about
-    /// one in twenty with a 50,000-sample pilot) are then settled one by one.
+    /// window, not finite, or so small it may have underflowed). The marked columns (by the
+    /// windows' shares, some 3 in 100 over a million samples) are then settled one by one.
     pub(super) fn add_magnitudes(&mut self, windows: &Windows, values: &[num_complex::Complex64]) {
         self.start_row();
         // Compiled for the widest SIMD unit the CPU has, as the batched solvers.
@@ -309,55 +367,33 @@ impl Tally {
     /// inlined into.
     #[inline(always)]
     fn mark_and_count(&mut self, windows: &Windows, values: &[num_complex::Complex64]) {
-        let row = self.invalid.len();
         let count = values.len();
-        self.near.resize(count, 0);
-        let near = &mut self.near[..count];
-        fn part(b: &[f32], k: usize, row: usize, count: usize) -> &[f32] {
-            &b[k * row..k * row + count]
+        let groups = count.div_ceil(GROUP);
+        self.near.resize(groups * GROUP, 0);
+        let zero = num_complex::Complex64::new(0.0, 0.0);
+        for (((z, bounds), below), near) in values
+            .chunks(GROUP)
+            .zip(&windows.squared)
+            .zip(&mut self.below)
+            .zip(self.near.chunks_exact_mut(GROUP))
+        {
+            let near: &mut [u8; GROUP] = near.try_into().expect("a group of marks");
+            match <&[num_complex::Complex64; GROUP]>::try_from(z) {
+                Ok(z) => mark_and_count_group(z, bounds, below, near),
+                Err(_) => {
+                    // The last, short group: zeros after the values are not counted (their
+                    // square is below the floor), and their marks are cleared below.
+                    let mut padded = [zero; GROUP];
+                    padded[..z.len()].copy_from_slice(z);
+                    mark_and_count_group(&padded, bounds, below, near);
+                }
+            }
         }
-        let bound = |b, k| part(b, k, row, count);
-        let (lo0, lo1, lo2) = (
-            bound(&windows.squared_lo, 0),
-            bound(&windows.squared_lo, 1),
-            bound(&windows.squared_lo, 2),
-        );
-        let (hi0, hi1, hi2) = (
-            bound(&windows.squared_hi, 0),
-            bound(&windows.squared_hi, 1),
-            bound(&windows.squared_hi, 2),
-        );
-        let (below0, rest) = self.below.split_at_mut(row);
-        let (below1, below2) = rest.split_at_mut(row);
-        let (below0, below1, below2) = (
-            &mut below0[..count],
-            &mut below1[..count],
-            &mut below2[..count],
-        );
-        for c in 0..count {
-            let z = values[c];
-            let s = z.re * z.re + z.im * z.im;
-            // Not finite, or small enough to have underflowed: NaN, which no compare below
-            // counts, and left to the closer look whole.
-            let plain = s < f64::INFINITY && s > SQUARE_FLOOR;
-            // Compared in single precision, as the bounds are: rounding is monotone, so a
-            // rounded square below a bound (an f32 itself) is from a square below it, and
-            // one above from a square above it; one equal to a bound is looked at closer.
-            let s = if plain { s as f32 } else { f32::NAN };
-            let (l0, l1, l2) = (lo0[c], lo1[c], lo2[c]);
-            let (h0, h1, h2) = (hi0[c], hi1[c], hi2[c]);
-            below0[c] += u32::from(s < l0);
-            below1[c] += u32::from(s < l1);
-            below2[c] += u32::from(s < l2);
-            let inside =
-                ((s >= l0) & (s <= h0)) | ((s >= l1) & (s <= h1)) | ((s >= l2) & (s <= h2));
-            near[c] = u8::from(inside | !plain);
-        }
+        self.near[count..].fill(0);
     }
 
     /// Settles the columns [`Tally::mark_and_count`] marked, by |z| itself.
     fn look_closer(&mut self, windows: &Windows, values: &[num_complex::Complex64]) {
-        let row = self.invalid.len();
         let near = std::mem::take(&mut self.near);
         // Eight marks (0 or 1) a word: most words are all zero and skipped at once.
         let words = near.chunks_exact(8);
@@ -382,8 +418,7 @@ impl Tally {
                 // The same single-precision test as the pass that marked it.
                 let square = square as f32;
                 for (k, &window) in windows.bounds[c].iter().enumerate() {
-                    let lo2 = windows.squared_lo[k * row + c];
-                    let hi2 = windows.squared_hi[k * row + c];
+                    let (lo2, hi2) = windows.squared(c, k);
                     // Counted already if surely below; otherwise decided by |z| itself.
                     if square < lo2 || square > hi2 {
                         continue;
@@ -398,7 +433,7 @@ impl Tally {
     /// Counts `v` below window k of column c, or keeps it if inside the window (its bounds).
     fn place(&mut self, c: usize, k: usize, (lo, hi): (f64, f64), v: f64) {
         if v.total_cmp(&lo) == Ordering::Less {
-            self.below[k * self.invalid.len() + c] += 1;
+            self.below[c / GROUP][k][c % GROUP] += 1;
         } else if v.total_cmp(&hi) != Ordering::Greater {
             self.kept[c * 3 + k].push(v);
         }
@@ -423,7 +458,7 @@ impl Tally {
     /// Values below window k of column c.
     fn below(&self, c: usize, k: usize) -> u64 {
         let i = k * self.invalid.len() + c;
-        self.below_total[i] + u64::from(self.below[i])
+        self.below_total[i] + u64::from(self.below[c / GROUP][k][c % GROUP])
     }
 
     /// Narrower windows from the values this tally holds (every sample's so far), and the
