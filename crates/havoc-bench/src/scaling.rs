@@ -85,12 +85,19 @@ pub fn row(shape: Shape, n: usize) -> Result<Value, String> {
         .map(|i| 2.0 * std::f64::consts::PI * (1.0 + 499.0 * i as f64 / (points - 1) as f64))
         .collect();
     let mut out = vec![num_complex::Complex64::new(0.0, 0.0); points];
-    let mut best = f64::INFINITY;
-    for _ in 0..3 {
+    // The best of at least 3 sweeps and of at least 0.2 s of them: a small model's sweep
+    // takes a millisecond or two, which one interruption of the machine can double, so it is
+    // repeated until the best one is likely an undisturbed one (a large model's, some 20 ms,
+    // stops at 10 or so).
+    let (mut best, mut spent, mut sweeps) = (f64::INFINITY, 0.0, 0);
+    while sweeps < 3 || spent < 0.2 {
         let t = Instant::now();
         havoc_core::FrequencyResponse::outputs_batched(&mut solver, &omegas, &mut out)
             .map_err(|e| e.to_string())?;
-        best = best.min(t.elapsed().as_secs_f64());
+        let seconds = t.elapsed().as_secs_f64();
+        best = best.min(seconds);
+        spent += seconds;
+        sweeps += 1;
     }
     let slots = solver.plan().slots.len();
     let ns_per_point = best / points as f64 * 1e9;
@@ -114,6 +121,7 @@ pub fn row(shape: Shape, n: usize) -> Result<Value, String> {
         "plan_s": planned,
         "evaluate_s": setup - check - derive - planned,
         "ns_per_point": ns_per_point,
+        "sweeps_timed": sweeps,
         "factor_slots": slots,
         "ns_per_slot": ns_per_point / slots as f64,
         "peak_rss_mb": peak_rss_mb,
