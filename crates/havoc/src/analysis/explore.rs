@@ -17,7 +17,7 @@ use havoc_model::tape::EquationsTape;
 use havoc_model::Equations;
 
 use crate::objective::{Goal, GoalError};
-use crate::solve::family::{Family, Interpreted};
+use crate::solve::family::{Family, Interpreted, SetWorker};
 use crate::tuning::measure_with;
 
 /// The most designs one exploration evaluates.
@@ -254,19 +254,18 @@ pub fn explore_on<F: Family>(
     let objective_values: Vec<f64> = (0..count)
         .into_par_iter()
         .map_init(
-            || base.to_vec(),
-            |values, i| {
+            || (base.to_vec(), SetWorker::new(&tape, &plan, base)),
+            |(values, sets), i| {
                 set_design(values, axes, ties, i);
-                let sys = valid(values).then(|| tape.evaluate(values));
-                let buckled = sys
-                    .as_ref()
-                    .is_some_and(|sys| crate::modal::is_unstable(&plan, sys, &eqs.massless));
-                let j = if buckled {
+                let j = if !valid(values) {
+                    invalid.fetch_add(1, Ordering::Relaxed);
+                    f64::NAN
+                } else if sets.is_unstable(family, &tape, &plan, &eqs.massless, values) {
                     unstable.fetch_add(1, Ordering::Relaxed);
                     first_unstable.fetch_min(i, Ordering::Relaxed);
                     f64::NAN
-                } else if let Some(sys) = sys {
-                    let mut s = family.at(values, &sys);
+                } else {
+                    let s = sets.response(family, values);
                     let base_rms = if varies_base {
                         goal.base_rms(values).transpose()
                     } else {
@@ -274,7 +273,7 @@ pub fn explore_on<F: Family>(
                     };
                     base_rms
                         .and_then(|b| {
-                            measure_with(&mut s, objective)
+                            measure_with(s, objective)
                                 .map(|m| goal.combine(m, b))
                                 .map_err(GoalError::from)
                         })
@@ -286,9 +285,6 @@ pub fn explore_on<F: Family>(
                             }
                             f64::NAN
                         })
-                } else {
-                    invalid.fetch_add(1, Ordering::Relaxed);
-                    f64::NAN
                 };
                 tick();
                 j

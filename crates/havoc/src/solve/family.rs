@@ -10,7 +10,10 @@
 use std::sync::Arc;
 
 use havoc_core::FrequencyResponse;
+use havoc_model::tape::{EquationsTape, TapeWork};
 use havoc_model::{Equations, Evaluated};
+
+use crate::modal::{StiffnessCheck, StiffnessInertia};
 
 use crate::plan::Plan;
 use crate::solver::Solver;
@@ -34,6 +37,75 @@ pub trait Family: Sync {
     /// (a compiled model) is given K's entries alone where the set is stable.
     fn reads_equations(&self) -> bool {
         true
+    }
+}
+
+/// One worker's loop over parameter sets: each set's equations evaluated in place through a
+/// shared tape (K's entries alone where the family makes the rest itself and K proves the set
+/// stable), its stability checked, and the family's response renewed in its allocations.
+pub(crate) struct SetWorker<R> {
+    /// The set's equations (after a K-only check, only K is of the current set).
+    system: Evaluated,
+    tape_work: TapeWork,
+    stiffness: StiffnessCheck,
+    response: Option<R>,
+}
+
+impl<R> SetWorker<R> {
+    /// A worker for the equations of `tape`, whose first evaluation (at `values`) lays out
+    /// its buffers.
+    pub(crate) fn new(tape: &EquationsTape, plan: &Plan, values: &[f64]) -> SetWorker<R> {
+        let system = tape.evaluate(values);
+        SetWorker {
+            stiffness: StiffnessCheck::new(plan, &system.k),
+            system,
+            tape_work: TapeWork::default(),
+            response: None,
+        }
+    }
+
+    /// Whether the model is unstable at `values` (as [`crate::modal::is_unstable`] decides),
+    /// the set's equations evaluated as `family` needs them: in whole where it reads them or
+    /// K cannot prove stability alone, else K's entries only.
+    pub(crate) fn is_unstable<F: Family<Response = R>>(
+        &mut self,
+        family: &F,
+        tape: &EquationsTape,
+        plan: &Plan,
+        massless: &[bool],
+        values: &[f64],
+    ) -> bool {
+        let (work, system) = (&mut self.tape_work, &mut self.system);
+        let whole = family.reads_equations();
+        if whole {
+            tape.evaluate_into(values, work, system);
+        } else {
+            tape.evaluate_stiffness_into(values, work, system);
+        }
+        if self.stiffness.inertia(plan, &system.k) == StiffnessInertia::PositiveDefinite {
+            return false;
+        }
+        if !whole {
+            tape.evaluate_into(values, work, system);
+        }
+        crate::modal::is_unstable(plan, system, massless)
+    }
+
+    /// The response at `values`, whose stability [`SetWorker::is_unstable`] has just checked
+    /// (so the equations `family` reads are of this set).
+    pub(crate) fn response<F: Family<Response = R>>(
+        &mut self,
+        family: &F,
+        values: &[f64],
+    ) -> &mut R {
+        if let Some(response) = &mut self.response {
+            family.renew(response, values, &self.system);
+        } else {
+            self.response = Some(family.at(values, &self.system));
+        }
+        self.response
+            .as_mut()
+            .expect("a response, just made or renewed")
     }
 }
 

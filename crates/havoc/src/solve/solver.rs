@@ -60,6 +60,8 @@ pub struct Solver {
     m: Vec<f64>,
     c: Vec<f64>,
     k: Vec<f64>,
+    /// Where the slots read M, C and K.
+    places: SlotPlaces,
     work: Vec<Complex64>,
     /// The pivots' reciprocals as the last factor formed them, one per column.
     recips: Vec<Complex64>,
@@ -71,6 +73,48 @@ pub struct Solver {
     pub(crate) walk_scratch: WalkScratch,
     /// Pivots that failed the safety check since construction (dense fallbacks).
     pub fallbacks: usize,
+}
+
+/// Where each of the plan's slots reads M's, C's and K's stored values (None where a matrix
+/// stores none there, as at fill-in), found once for their patterns: a solver renewed at
+/// another parameter set gathers its slots without a search per slot and matrix (which took
+/// 3 % of an interpreted Monte Carlo).
+#[derive(Clone, Debug)]
+struct SlotPlaces {
+    /// The patterns of M, C and K the places are of.
+    patterns: [havoc_model::SymSparse<()>; 3],
+    places: [Vec<Option<usize>>; 3],
+}
+
+impl SlotPlaces {
+    fn new(plan: &Plan, system: &Evaluated) -> SlotPlaces {
+        let matrices = [&system.m, &system.c, &system.k];
+        SlotPlaces {
+            patterns: matrices.map(|mat| mat.map(|_| ())),
+            places: matrices.map(|mat| {
+                plan.slots
+                    .iter()
+                    .map(|&(r, c)| mat.position(plan.order[r], plan.order[c]))
+                    .collect()
+            }),
+        }
+    }
+
+    /// Whether `system`'s matrices are on the patterns the places are of.
+    fn fit(&self, system: &Evaluated) -> bool {
+        let [m, c, k] = &self.patterns;
+        system.m.shares_pattern(m) && system.c.shares_pattern(c) && system.k.shares_pattern(k)
+    }
+
+    /// M, C and K of `system` (on the places' patterns) on the slots, into `(m, c, k)`.
+    fn gather(&self, system: &Evaluated, out: [&mut Vec<f64>; 3]) {
+        let matrices = [&system.m, &system.c, &system.k];
+        for ((mat, places), out) in matrices.into_iter().zip(&self.places).zip(out) {
+            let values = mat.values();
+            out.clear();
+            out.extend(places.iter().map(|p| p.map_or(0.0, |p| values[p])));
+        }
+    }
 }
 
 /// The batched walk's buffers, typed by the instruction set they were made for, kept between
@@ -119,13 +163,9 @@ impl Solver {
         n_outputs: usize,
     ) -> Solver {
         let n = system.n;
-        let gather = |mat: &havoc_model::SymSparse<f64>| -> Vec<f64> {
-            plan.slots
-                .iter()
-                .map(|&(r, c)| mat.at(plan.order[r], plan.order[c]))
-                .collect()
-        };
-        let (m, c, k) = (gather(&system.m), gather(&system.c), gather(&system.k));
+        let places = SlotPlaces::new(&plan, &system);
+        let (mut m, mut c, mut k) = (Vec::new(), Vec::new(), Vec::new());
+        places.gather(&system, [&mut m, &mut c, &mut k]);
         let slots = plan.slots.len();
         Solver {
             terms: SystemTerms::new(&plan, &program, &system, (&k, &m, &c)),
@@ -134,6 +174,7 @@ impl Solver {
             m,
             c,
             k,
+            places,
             work: vec![Complex64::new(0.0, 0.0); slots],
             recips: vec![Complex64::new(0.0, 0.0); n],
             rhs: vec![Complex64::new(0.0, 0.0); n],
@@ -151,15 +192,11 @@ impl Solver {
     pub fn renew(&mut self, system: &Evaluated) {
         self.system.assign_from(system);
         let plan = &*self.plan;
-        for (mat, out) in [
-            (&self.system.m, &mut self.m),
-            (&self.system.c, &mut self.c),
-            (&self.system.k, &mut self.k),
-        ] {
-            for (value, &(r, c)) in out.iter_mut().zip(&plan.slots) {
-                *value = mat.at(plan.order[r], plan.order[c]);
-            }
+        if !self.places.fit(&self.system) {
+            self.places = SlotPlaces::new(plan, &self.system);
         }
+        self.places
+            .gather(&self.system, [&mut self.m, &mut self.c, &mut self.k]);
         self.terms.fill(
             plan,
             &self.program,

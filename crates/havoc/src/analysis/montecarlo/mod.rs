@@ -10,7 +10,7 @@ use rand_distr::{Distribution, Normal, Uniform};
 use rayon::prelude::*;
 
 use havoc_core::FrequencyResponse;
-use havoc_model::tape::{EquationsTape, TapeWork};
+use havoc_model::tape::EquationsTape;
 use havoc_model::Equations;
 use num_complex::Complex64;
 
@@ -19,8 +19,7 @@ mod windows;
 
 pub use windows::kept_values;
 
-use crate::modal::{StiffnessCheck, StiffnessInertia};
-use crate::solve::family::{Family, Interpreted};
+use crate::solve::family::{Family, Interpreted, SetWorker};
 use crate::sweep::{band_rms, Grid, GridError};
 use havoc_core::SolveError;
 
@@ -177,13 +176,8 @@ fn solve_grid<'b, R: FrequencyResponse>(
 /// Per-thread buffers of a campaign, and the response of its last sample (`R`), renewed at
 /// the next.
 struct Scratch<R> {
-    response: Option<R>,
-    /// The sample's equations, evaluated in place.
-    system: havoc_model::Evaluated,
-    /// The tape's buffers.
-    tape: TapeWork,
-    /// The stability check's.
-    stiffness: StiffnessCheck,
+    /// The samples' equations, stability checks and responses.
+    sets: SetWorker<R>,
     /// One sample's outputs over a grid, output-minor.
     batched: Vec<Complex64>,
     /// One output's |T| over the band-RMS frequencies.
@@ -194,18 +188,9 @@ struct Scratch<R> {
 }
 
 impl<R> Scratch<R> {
-    fn new(
-        plan: &crate::plan::Plan,
-        system: havoc_model::Evaluated,
-        values: usize,
-        band_points: usize,
-        outputs: usize,
-    ) -> Scratch<R> {
+    fn new(sets: SetWorker<R>, values: usize, band_points: usize, outputs: usize) -> Scratch<R> {
         Scratch {
-            response: None,
-            stiffness: StiffnessCheck::new(plan, &system.k),
-            system,
-            tape: TapeWork::default(),
+            sets,
             batched: vec![Complex64::new(0.0, 0.0); values],
             band: vec![0.0; band_points],
             rms: vec![0.0; outputs],
@@ -359,37 +344,20 @@ fn run_with_pilot<F: Family>(
     let first_unstable: std::sync::Mutex<Option<(usize, Vec<f64>)>> = Default::default();
     let new_scratch = || {
         Scratch::new(
-            &plan,
-            tape.evaluate(base),
+            SetWorker::new(&tape, &plan, base),
             n_out * most_points,
             rms_freqs.as_ref().map_or(0, Vec::len),
             n_out,
         )
     };
-    // Whether the model is unstable at `values`, evaluated into the scratch's system: in
-    // whole where the family reads it or K cannot prove stability alone, else K's entries
-    // only (the common case of a compiled model).
-    let is_unstable = |values: &[f64], scratch: &mut Scratch<F::Response>| {
-        let (work, system) = (&mut scratch.tape, &mut scratch.system);
-        let whole = family.reads_equations();
-        if whole {
-            tape.evaluate_into(values, work, system);
-        } else {
-            tape.evaluate_stiffness_into(values, work, system);
-        }
-        if scratch.stiffness.inertia(&plan, &system.k) == StiffnessInertia::PositiveDefinite {
-            return false;
-        }
-        if !whole {
-            tape.evaluate_into(values, work, system);
-        }
-        crate::modal::is_unstable(&plan, system, &eqs.massless)
-    };
     // Sample i's row into `sink` (a row of NaN where the model is unstable there, which a
     // tally leaves out): the draws it rejected and whether it was unstable.
     let sample = |scratch: &mut Scratch<F::Response>, i: usize, sink: Sink<'_>| {
         let values = draw_valid(varied, base, seed, i, valid, &mut scratch.redrawn)?;
-        if is_unstable(&values, scratch) {
+        if scratch
+            .sets
+            .is_unstable(family, &tape, &plan, &eqs.massless, &values)
+        {
             if let Sink::Row(out) = sink {
                 out.fill(f64::NAN);
             }
@@ -400,13 +368,7 @@ fn run_with_pilot<F: Family>(
             tick();
             return Ok::<_, MonteCarloError>((std::mem::take(&mut scratch.redrawn), 1usize));
         }
-        let s = match &mut scratch.response {
-            Some(s) => {
-                family.renew(s, &values, &scratch.system);
-                s
-            }
-            None => scratch.response.insert(family.at(&values, &scratch.system)),
-        };
+        let s = scratch.sets.response(family, &values);
         let grid = freqs.len() * n_out;
         let table = solve_grid(s, &omegas, &mut scratch.batched, i)?;
         let sink = match sink {
