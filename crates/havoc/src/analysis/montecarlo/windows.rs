@@ -19,7 +19,8 @@ use super::{order, PERCENTILES};
 /// forms |T| of (the pilot's, and each stretch's share of its windows), a million samples
 /// form 30 per cent fewer with a pilot of 5,000 and stretches that double (see
 /// [`STRETCH_GROWTH`]) than with 20,000 and stretches that triple (measured with the stability
-/// check of K alone beside it: 3.3-3.8 s became 2.7-3.1 s, peak RSS 237 -> 189 MB).
+/// check of K alone beside it, alternated runs of a compiled campaign: 3.3-3.8 s became
+/// 3.0-3.3 s, peak RSS 237 -> 189 MB).
 pub(super) const PILOT: usize = 5_000;
 
 /// Each stretch of a windowed campaign ends at this many times where it starts: the windows
@@ -87,8 +88,9 @@ const GROUP: usize = 8;
 
 /// A group's squared bounds, `[k][column]` for the low bounds of windows k = 0, 1, 2 and
 /// `[3 + k][column]` for the high ones: one stream through memory for the whole pass, where
-/// a list per bound was six (measured: the pass, bound by its loads, took a sixth of a Monte
-/// Carlo's time that way).
+/// a list per bound was six (measured no faster or slower, beyond the noise, in alternated
+/// runs; a second pass over a sample with its bounds in L1 cost nearly as much as the first,
+/// so the pass is bound by its instructions, not by what it reads).
 type GroupBounds = [[f32; GROUP]; 6];
 
 /// A group's counts below the windows, `[k][column]`.
