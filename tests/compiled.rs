@@ -325,6 +325,10 @@ fn inline_models_compile_too() {
     assert!((t - want).norm() < 1e-13 * want.norm());
 }
 
+/// Frequencies (rad/s) for the zero-pivot fixture: its singular-pivot ω = 1 three times, in
+/// full and partial batches.
+const ZERO_PIVOT_OMEGAS: [f64; 11] = [0.5, 1.0, 1.5, 0.25, 2.0, 3.0, 1.0, 0.75, 1.25, 1.0, 4.0];
+
 /// The zero-pivot fixture's (x1, x2) at ω, from the closed form of its 2×2
 /// solve: det = (2 − 2ω²)(1 − ω²/2) − 1.
 fn zero_pivot_exact(w: f64) -> (f64, f64) {
@@ -338,7 +342,7 @@ fn batched_lanes_with_an_unsafe_pivot_take_the_pivoting_path() {
     // Z = [[0, −1], [−1, 0.5]] at ω = 1 rad/s, b = [1, 0], so x1 = −0.5, x2 = −1.
     havoc_macros::model!("fixtures/zero_pivot.havoc");
     let prepared = zero_pivot::Prepared::new(&zero_pivot::Params::default());
-    let omegas = [0.5, 1.0, 1.5, 0.25, 2.0, 3.0, 1.0, 0.75, 1.25, 1.0, 4.0];
+    let omegas = ZERO_PIVOT_OMEGAS;
     let mut out = [zero_pivot::Outputs::default(); 11];
     prepared.outputs_batched(&omegas, &mut out);
     let mut runs = vec![(out, "dispatched")];
@@ -377,7 +381,7 @@ fn batched_lanes_with_an_unsafe_pivot_take_the_pivoting_path() {
 fn the_traits_batched_rows_are_the_kernels_outputs() {
     havoc_macros::model!("fixtures/zero_pivot.havoc");
     let prepared = zero_pivot::Prepared::new(&zero_pivot::Params::default());
-    let omegas = [0.5, 1.0, 1.5, 0.25, 2.0, 3.0, 1.0, 0.75, 1.25, 1.0, 4.0];
+    let omegas = ZERO_PIVOT_OMEGAS;
     let mut outputs = [zero_pivot::Outputs::default(); 11];
     prepared.outputs_batched(&omegas, &mut outputs);
     let mut rows = vec![Complex64::new(f64::NAN, 0.0); 2 * omegas.len()];
@@ -533,7 +537,7 @@ fn the_batched_interpreter_pivots_where_a_lane_needs_it() {
     let model = load(&havoc_tests::root().join("tests/fixtures/zero_pivot.havoc"));
     let eqs = havoc_model::derive(&model);
     let mut solver = Solver::new(&eqs, &model.defaults());
-    let omegas = [0.5, 1.0, 1.5, 0.25, 2.0, 3.0, 1.0, 0.75, 1.25, 1.0, 4.0];
+    let omegas = ZERO_PIVOT_OMEGAS;
     let mut out = vec![Complex64::new(0.0, 0.0); 2 * omegas.len()];
     let fallbacks = solver.fallbacks;
     solver.outputs_batched(&omegas, &mut out).unwrap();

@@ -11,6 +11,44 @@
 
 use std::collections::{BTreeSet, HashMap};
 
+/// Where each of a plan's slots reads one matrix's stored values (None where the matrix
+/// stores none there, as at fill-in), found once for the matrix's pattern: a loop over
+/// parameter sets gathers the slots of every matrix on that pattern without a search per
+/// slot.
+#[derive(Clone, Debug)]
+pub struct SlotPlaces {
+    /// The pattern the places are of.
+    pattern: crate::SymSparse<()>,
+    places: Vec<Option<usize>>,
+}
+
+impl SlotPlaces {
+    /// The places of `plan`'s slots in matrices on `mat`'s pattern.
+    pub fn new<T>(plan: &Plan, mat: &crate::SymSparse<T>) -> SlotPlaces {
+        SlotPlaces {
+            pattern: mat.map(|_| ()),
+            places: plan
+                .slots
+                .iter()
+                .map(|&(r, c)| mat.position(plan.order[r], plan.order[c]))
+                .collect(),
+        }
+    }
+
+    /// Whether `mat` is on the pattern the places are of, with as many slots as `plan`.
+    pub fn fit<T>(&self, plan: &Plan, mat: &crate::SymSparse<T>) -> bool {
+        mat.shares_pattern(&self.pattern) && self.places.len() == plan.slots.len()
+    }
+
+    /// `mat`'s values on the slots (0 at fill-in) into `out`, replacing what it held; `mat`
+    /// on the places' pattern (see [`SlotPlaces::fit`]).
+    pub fn gather(&self, mat: &crate::SymSparse<f64>, out: &mut Vec<f64>) {
+        let values = mat.values();
+        out.clear();
+        out.extend(self.places.iter().map(|p| p.map_or(0.0, |p| values[p])));
+    }
+}
+
 /// The updates of one sub-diagonal entry ik of a column: its slot and the
 /// (slot ij, slot jk) pairs it updates.
 pub type RowUpdates = (usize, Vec<(usize, usize)>);

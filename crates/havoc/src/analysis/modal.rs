@@ -7,6 +7,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use havoc_model::plan::SlotPlaces;
 use havoc_model::Evaluated;
 
 /// Why a model's matrices give no modes (or no state space: [`crate::timedomain`] shares it).
@@ -218,10 +219,8 @@ pub fn stiffness_inertia(
 /// the factor's buffers kept.
 #[derive(Clone, Debug)]
 pub struct StiffnessCheck {
-    /// The pattern the places are of.
-    pattern: havoc_model::SymSparse<()>,
-    /// Each slot's place in K's stored values (None: fill-in, starting at zero).
-    places: Vec<Option<usize>>,
+    /// Each slot's place in K's stored values.
+    places: SlotPlaces,
     work: Vec<f64>,
     scale_sq: Vec<f64>,
 }
@@ -230,12 +229,7 @@ impl StiffnessCheck {
     /// The check of matrices on `k`'s pattern along `plan`.
     pub fn new<T>(plan: &havoc_model::plan::Plan, k: &havoc_model::SymSparse<T>) -> Self {
         StiffnessCheck {
-            pattern: k.map(|_| ()),
-            places: plan
-                .slots
-                .iter()
-                .map(|&(r, c)| k.position(plan.order[r], plan.order[c]))
-                .collect(),
+            places: SlotPlaces::new(plan, k),
             work: Vec::with_capacity(plan.slots.len()),
             scale_sq: Vec::with_capacity(plan.n),
         }
@@ -248,13 +242,11 @@ impl StiffnessCheck {
         plan: &havoc_model::plan::Plan,
         k: &havoc_model::SymSparse<f64>,
     ) -> StiffnessInertia {
-        if !k.shares_pattern(&self.pattern) || self.places.len() != plan.slots.len() {
+        if !self.places.fit(plan, k) {
             *self = StiffnessCheck::new(plan, k);
         }
-        let values = k.values();
+        self.places.gather(k, &mut self.work);
         let work = &mut self.work;
-        work.clear();
-        work.extend(self.places.iter().map(|p| p.map_or(0.0, |p| values[p])));
         self.scale_sq.clear();
         self.scale_sq.extend((0..plan.n).map(|col| {
             plan.columns[col]
@@ -296,7 +288,12 @@ impl StiffnessCheck {
 /// [`STABILITY_CHECK_MAX_DOFS`], and above it a negative pivot does (a singular K is taken
 /// as stable there: its factor cannot tell).
 pub fn is_unstable(plan: &havoc_model::plan::Plan, sys: &Evaluated, massless: &[bool]) -> bool {
-    match stiffness_inertia(plan, &sys.k) {
+    is_unstable_given(stiffness_inertia(plan, &sys.k), sys, massless)
+}
+
+/// [`is_unstable`] where K's inertia (of `sys.k`, along the plan) is known already.
+pub fn is_unstable_given(inertia: StiffnessInertia, sys: &Evaluated, massless: &[bool]) -> bool {
+    match inertia {
         StiffnessInertia::PositiveDefinite => false,
         _ if sys.n <= STABILITY_CHECK_MAX_DOFS => {
             matches!(instability(sys, massless), Ok(Some(_)))

@@ -82,13 +82,14 @@ impl<R> SetWorker<R> {
         } else {
             tape.evaluate_stiffness_into(values, work, system);
         }
-        if self.stiffness.inertia(plan, &system.k) == StiffnessInertia::PositiveDefinite {
+        let inertia = self.stiffness.inertia(plan, &system.k);
+        if inertia == StiffnessInertia::PositiveDefinite {
             return false;
         }
         if !whole {
             tape.evaluate_into(values, work, system);
         }
-        crate::modal::is_unstable(plan, system, massless)
+        crate::modal::is_unstable_given(inertia, system, massless)
     }
 
     /// The response at `values`, whose stability [`SetWorker::is_unstable`] has just checked

@@ -6,7 +6,7 @@ use num_complex::Complex64;
 
 use havoc_model::{Equations, Evaluated};
 
-use crate::plan::{Plan, Substitution};
+use crate::plan::{Plan, SlotPlaces, Substitution};
 use crate::solve::program::{Program, SystemTerms};
 
 /// Why a frequency point could not be solved: havoc-core's, shared by every back end.
@@ -61,7 +61,7 @@ pub struct Solver {
     c: Vec<f64>,
     k: Vec<f64>,
     /// Where the slots read M, C and K.
-    places: SlotPlaces,
+    places: SystemPlaces,
     work: Vec<Complex64>,
     /// The pivots' reciprocals as the last factor formed them, one per column.
     recips: Vec<Complex64>,
@@ -75,44 +75,28 @@ pub struct Solver {
     pub fallbacks: usize,
 }
 
-/// Where each of the plan's slots reads M's, C's and K's stored values (None where a matrix
-/// stores none there, as at fill-in), found once for their patterns: a solver renewed at
-/// another parameter set gathers its slots without a search per slot and matrix (which took
-/// 3 % of an interpreted Monte Carlo).
+/// Where the plan's slots read M's, C's and K's stored values, found once for their patterns:
+/// a solver renewed at another parameter set gathers its slots without a search per slot and
+/// matrix (which took 3 % of an interpreted Monte Carlo).
 #[derive(Clone, Debug)]
-struct SlotPlaces {
-    /// The patterns of M, C and K the places are of.
-    patterns: [havoc_model::SymSparse<()>; 3],
-    places: [Vec<Option<usize>>; 3],
-}
+struct SystemPlaces([SlotPlaces; 3]);
 
-impl SlotPlaces {
-    fn new(plan: &Plan, system: &Evaluated) -> SlotPlaces {
-        let matrices = [&system.m, &system.c, &system.k];
-        SlotPlaces {
-            patterns: matrices.map(|mat| mat.map(|_| ())),
-            places: matrices.map(|mat| {
-                plan.slots
-                    .iter()
-                    .map(|&(r, c)| mat.position(plan.order[r], plan.order[c]))
-                    .collect()
-            }),
-        }
+impl SystemPlaces {
+    fn new(plan: &Plan, system: &Evaluated) -> SystemPlaces {
+        SystemPlaces([&system.m, &system.c, &system.k].map(|mat| SlotPlaces::new(plan, mat)))
     }
 
     /// Whether `system`'s matrices are on the patterns the places are of.
-    fn fit(&self, system: &Evaluated) -> bool {
-        let [m, c, k] = &self.patterns;
-        system.m.shares_pattern(m) && system.c.shares_pattern(c) && system.k.shares_pattern(k)
+    fn fit(&self, plan: &Plan, system: &Evaluated) -> bool {
+        let [m, c, k] = &self.0;
+        m.fit(plan, &system.m) && c.fit(plan, &system.c) && k.fit(plan, &system.k)
     }
 
     /// M, C and K of `system` (on the places' patterns) on the slots, into `(m, c, k)`.
     fn gather(&self, system: &Evaluated, out: [&mut Vec<f64>; 3]) {
         let matrices = [&system.m, &system.c, &system.k];
-        for ((mat, places), out) in matrices.into_iter().zip(&self.places).zip(out) {
-            let values = mat.values();
-            out.clear();
-            out.extend(places.iter().map(|p| p.map_or(0.0, |p| values[p])));
+        for ((mat, places), out) in matrices.into_iter().zip(&self.0).zip(out) {
+            places.gather(mat, out);
         }
     }
 }
@@ -163,7 +147,7 @@ impl Solver {
         n_outputs: usize,
     ) -> Solver {
         let n = system.n;
-        let places = SlotPlaces::new(&plan, &system);
+        let places = SystemPlaces::new(&plan, &system);
         let (mut m, mut c, mut k) = (Vec::new(), Vec::new(), Vec::new());
         places.gather(&system, [&mut m, &mut c, &mut k]);
         let slots = plan.slots.len();
@@ -192,8 +176,8 @@ impl Solver {
     pub fn renew(&mut self, system: &Evaluated) {
         self.system.assign_from(system);
         let plan = &*self.plan;
-        if !self.places.fit(&self.system) {
-            self.places = SlotPlaces::new(plan, &self.system);
+        if !self.places.fit(plan, &self.system) {
+            self.places = SystemPlaces::new(plan, &self.system);
         }
         self.places
             .gather(&self.system, [&mut self.m, &mut self.c, &mut self.k]);
