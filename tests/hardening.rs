@@ -230,6 +230,18 @@ fn each_bad_input_is_one_line_and_exit_2() {
         &["simulate", sdof, "--sine", "10:0.001:1e300"],
         "steps is too many",
     );
+    // One explore axis beyond the grid's bound: refused before its values are made.
+    one_line_error(
+        &[
+            "explore",
+            m,
+            "--grid",
+            "Kw=1e3N/m:1e4N/m:100000000000",
+            "--objective",
+            "rms:HTW:5:200",
+        ],
+        "more than 100000000 designs",
+    );
     // A model file that is not UTF-8: located at its first bad byte.
     one_line_error(
         &[

@@ -68,6 +68,11 @@ impl Axis {
         if points == 0 || !(lo.is_finite() && hi.is_finite()) {
             return Err(ExploreError::AxisEnds);
         }
+        // Refused before its values are made: an axis alone above the bound of a whole
+        // grid (10¹¹ points asked for 800 GB and aborted).
+        if points > MAX_DESIGNS {
+            return Err(ExploreError::TooManyDesigns);
+        }
         if points == 1 && lo != hi {
             return Err(ExploreError::AxisOnePoint);
         }
