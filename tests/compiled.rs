@@ -2,7 +2,7 @@
 //! models/, at seeded random parameter sets; and the solver's stability from
 //! 0.01 Hz to 20 kHz.
 
-use havoc::Solver;
+use havoc::{OutputWalk, Solver};
 use havoc_core::{Complex64, FrequencyResponse};
 use havoc_tests::{load, model_path, SplitMix as Rng};
 
@@ -466,7 +466,8 @@ fn the_macro_through_havoc_generates_the_same_solver() {
 /// The interpreter's batched solve gives the scalar solve's outputs (to
 /// rounding: it multiplies by reciprocals where the scalar path divides) on
 /// every bundled model and fixture, at random parameter sets, over full and
-/// partial batches from 0 Hz to 20 kHz.
+/// partial batches from 0 Hz to 20 kHz, with the factor kept for a backward
+/// pass and with the outputs projected (each term substituted forward).
 #[test]
 fn the_batched_interpreter_agrees_with_the_scalar_one() {
     let mut files: Vec<_> = havoc_tests::BUNDLED.iter().map(|m| model_path(m)).collect();
@@ -491,38 +492,45 @@ fn the_batched_interpreter_agrees_with_the_scalar_one() {
             } else {
                 random_values(&model, &mut rng)
             };
-            let mut solver = Solver::new(&eqs, &values);
-            let n_out = solver.n_outputs();
-            let mut omegas: Vec<f64> = log_grid(0.01, 20_000.0, 203)
-                .iter()
-                .map(|f| 2.0 * std::f64::consts::PI * f)
-                .collect();
-            omegas.insert(0, 0.0);
-            let mut batched = vec![Complex64::new(0.0, 0.0); omegas.len() * n_out];
-            let mut scalar = vec![Complex64::new(0.0, 0.0); n_out];
-            match solver.outputs_batched(&omegas, &mut batched) {
-                Ok(()) => {
-                    for (i, &w) in omegas.iter().enumerate() {
-                        solver.outputs_at(w, &mut scalar).unwrap();
-                        let row = &batched[i * n_out..(i + 1) * n_out];
-                        let scale = scalar.iter().map(|z| z.norm()).fold(1e-300, f64::max);
-                        for (x, y) in row.iter().zip(&scalar) {
-                            let rel = (x - y).norm() / scale;
-                            worst = worst.max(rel);
-                            assert!(rel < 1e-12, "{path:?} set {set} ω={w}: {x} vs {y}");
+            // Both walks of the outputs, each against the scalar solve.
+            for walk in [OutputWalk::KeptFactor, OutputWalk::Projected] {
+                let mut solver = Solver::new(&eqs, &values).with_output_walk(walk);
+                assert_eq!(solver.projects_outputs(), walk == OutputWalk::Projected);
+                let n_out = solver.n_outputs();
+                let mut omegas: Vec<f64> = log_grid(0.01, 20_000.0, 203)
+                    .iter()
+                    .map(|f| 2.0 * std::f64::consts::PI * f)
+                    .collect();
+                omegas.insert(0, 0.0);
+                let mut batched = vec![Complex64::new(0.0, 0.0); omegas.len() * n_out];
+                let mut scalar = vec![Complex64::new(0.0, 0.0); n_out];
+                match solver.outputs_batched(&omegas, &mut batched) {
+                    Ok(()) => {
+                        for (i, &w) in omegas.iter().enumerate() {
+                            solver.outputs_at(w, &mut scalar).unwrap();
+                            let row = &batched[i * n_out..(i + 1) * n_out];
+                            let scale = scalar.iter().map(|z| z.norm()).fold(1e-300, f64::max);
+                            for (x, y) in row.iter().zip(&scalar) {
+                                let rel = (x - y).norm() / scale;
+                                worst = worst.max(rel);
+                                assert!(
+                                    rel < 1e-12,
+                                    "{path:?} set {set} ({walk:?}) ω={w}: {x} vs {y}"
+                                );
+                            }
                         }
                     }
-                }
-                // A model singular somewhere (a free body at 0 Hz): the scalar
-                // solve fails there too.
-                Err(e) => {
-                    let fails = omegas
-                        .iter()
-                        .any(|&w| solver.outputs_at(w, &mut scalar).is_err());
-                    assert!(
-                        fails,
-                        "{path:?} set {set}: batched failed ({e}), scalar did not"
-                    );
+                    // A model singular somewhere (a free body at 0 Hz): the scalar
+                    // solve fails there too.
+                    Err(e) => {
+                        let fails = omegas
+                            .iter()
+                            .any(|&w| solver.outputs_at(w, &mut scalar).is_err());
+                        assert!(
+                            fails,
+                            "{path:?} set {set} ({walk:?}): batched failed ({e}), scalar did not"
+                        );
+                    }
                 }
             }
         }
@@ -536,25 +544,27 @@ fn the_batched_interpreter_agrees_with_the_scalar_one() {
 fn the_batched_interpreter_pivots_where_a_lane_needs_it() {
     let model = load(&havoc_tests::root().join("tests/fixtures/zero_pivot.havoc"));
     let eqs = havoc_model::derive(&model);
-    let mut solver = Solver::new(&eqs, &model.defaults());
-    let omegas = ZERO_PIVOT_OMEGAS;
-    let mut out = vec![Complex64::new(0.0, 0.0); 2 * omegas.len()];
-    let fallbacks = solver.fallbacks;
-    solver.outputs_batched(&omegas, &mut out).unwrap();
-    assert_eq!(
-        solver.fallbacks - fallbacks,
-        3,
-        "the three lanes at ω = 1 rad/s"
-    );
-    for (i, &w) in omegas.iter().enumerate() {
-        let (x1, x2) = zero_pivot_exact(w);
-        assert!(
-            (out[2 * i] - Complex64::new(x1, 0.0)).norm() < 1e-14,
-            "ω={w}"
+    for walk in [OutputWalk::KeptFactor, OutputWalk::Projected] {
+        let mut solver = Solver::new(&eqs, &model.defaults()).with_output_walk(walk);
+        let omegas = ZERO_PIVOT_OMEGAS;
+        let mut out = vec![Complex64::new(0.0, 0.0); 2 * omegas.len()];
+        let fallbacks = solver.fallbacks;
+        solver.outputs_batched(&omegas, &mut out).unwrap();
+        assert_eq!(
+            solver.fallbacks - fallbacks,
+            3,
+            "the three lanes at ω = 1 rad/s"
         );
-        assert!(
-            (out[2 * i + 1] - Complex64::new(x2, 0.0)).norm() < 1e-14,
-            "ω={w}"
-        );
+        for (i, &w) in omegas.iter().enumerate() {
+            let (x1, x2) = zero_pivot_exact(w);
+            assert!(
+                (out[2 * i] - Complex64::new(x1, 0.0)).norm() < 1e-14,
+                "ω={w} ({walk:?})"
+            );
+            assert!(
+                (out[2 * i + 1] - Complex64::new(x2, 0.0)).norm() < 1e-14,
+                "ω={w} ({walk:?})"
+            );
+        }
     }
 }

@@ -113,6 +113,45 @@ fn a_ten_thousand_dof_chain_matches_its_recursion() {
     eprintln!("10,000-DOF chain: worst relative error {worst:e}");
 }
 
+/// The batched walk's transmissibilities of the same chain, at its far end and inside it,
+/// equal the recursion to 1e-10 with the factor kept for a backward pass and with each
+/// output projected (its coefficients substituted forward beside the right-hand side, no
+/// backward pass): over blocks of frequencies from 0.05 to 6 Hz, the last one partial. The chain's one output
+/// alone is projected unless told otherwise (its substitution costs what the backward pass
+/// does), its four are not.
+#[test]
+fn the_batched_walks_of_a_ten_thousand_dof_chain_match_its_recursion() {
+    let outputs = [0, 2_500, 7_777, DOFS - 1];
+    let omegas: Vec<f64> = (0..27)
+        .map(|i| 2.0 * std::f64::consts::PI * 0.05 * 1.2f64.powi(i))
+        .collect();
+    let wants: Vec<Vec<Complex64>> = omegas.iter().map(|&w| recursion(DOFS, w)).collect();
+    for outputs in [&outputs[..], &outputs[3..]] {
+        let model = load_text(&chain_text(DOFS, outputs));
+        let eqs = havoc_model::derive(&model);
+        let solver = havoc::Solver::new(&eqs, &model.defaults());
+        assert_eq!(solver.projects_outputs(), outputs.len() == 1, "{outputs:?}");
+        for walk in [havoc::OutputWalk::KeptFactor, havoc::OutputWalk::Projected] {
+            let mut solver = solver.clone().with_output_walk(walk);
+            let mut got = vec![Complex64::new(0.0, 0.0); omegas.len() * outputs.len()];
+            solver.outputs_batched(&omegas, &mut got).unwrap();
+            for (i, want) in wants.iter().enumerate() {
+                for (o, &dof) in outputs.iter().enumerate() {
+                    let got = got[i * outputs.len() + o];
+                    let e = (got - want[dof]).norm() / want[dof].norm();
+                    assert!(
+                        e < 1e-10,
+                        "{walk:?}: T{dof} at {} rad/s: {got} vs {} ({e:e})",
+                        omegas[i],
+                        want[dof]
+                    );
+                }
+            }
+            assert_eq!(solver.fallbacks, 0);
+        }
+    }
+}
+
 /// The CLI sweeps the same chain: `havoc sweep` prints the far end's transmissibility as the
 /// recursion gives it.
 #[test]

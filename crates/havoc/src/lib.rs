@@ -25,7 +25,7 @@ pub use analysis::{
 pub use solve::{solver, sweep};
 
 pub use havoc_model as model;
-pub use solver::{Response, SolveError, Solver};
+pub use solver::{OutputWalk, Response, SolveError, Solver};
 
 /// Compiles a model file (a string literal path relative to the using
 /// crate's `CARGO_MANIFEST_DIR`) or an inline model into one module of

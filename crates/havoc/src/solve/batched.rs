@@ -8,12 +8,18 @@
 //! A lane whose pivot fails the scalar solver's test (or with a DOF or an
 //! output that is not finite) is solved again by the scalar path, which
 //! pivots and reports; the other lanes keep their values.
+//!
+//! The outputs come from the DOFs after a backward pass over the kept factor,
+//! or, where the solver projects them ([`OutputWalk`](crate::OutputWalk)),
+//! from each output term's forward substitution beside the factorisation, with
+//! nothing kept ([`Projection`]).
 
 use havoc_core::lanes::pulp::WithSimd;
 use havoc_core::lanes::{self as ln, CLanes, Simd};
 use num_complex::Complex64;
 
 use super::program::{BACKWARD_ALL, FIRST, FRESH_DIAG, FRESH_LAST, FRESH_Y, NOT_PLAIN, SCALED};
+use super::projection::Projection;
 use crate::solver::{SolveError, Solver};
 
 impl Solver {
@@ -86,6 +92,20 @@ pub(super) const WIDE: usize = 2;
 struct Scratch<S: Simd, const W: usize> {
     a: Vec<[CLanes<S>; W]>,
     y: Vec<[CLanes<S>; W]>,
+    /// The projected walk's terms' z, one ring of [`LanesProgram::vector_ring`] entries a
+    /// term (see [`Projection`]).
+    ///
+    /// [`LanesProgram::vector_ring`]: super::program::LanesProgram::vector_ring
+    z: Vec<[CLanes<S>; W]>,
+    /// The projected walk's output terms' values.
+    sums: Vec<[CLanes<S>; W]>,
+}
+
+/// The projected walk's buffers and its terms' steps (see [`Projection`]).
+pub(super) struct Projected<'a, S: Simd, const W: usize> {
+    projection: &'a Projection,
+    z: &'a mut [[CLanes<S>; W]],
+    sums: &'a mut [[CLanes<S>; W]],
 }
 
 impl WithSimd for Pass<'_> {
@@ -112,10 +132,21 @@ fn walk<S: Simd, const W: usize>(simd: S, pass: Pass<'_>) {
             Box::new(Scratch {
                 a: Vec::new(),
                 y: Vec::new(),
+                z: Vec::new(),
+                sums: Vec::new(),
             })
         });
     scratch.a.resize(slots, zero);
-    scratch.y.resize(n, zero);
+    // The projected walk keeps y in a ring, the kept factor's backward pass all of it.
+    match &pass.solver.terms().projection {
+        Some(projection) => {
+            let ring = pass.solver.program().lanes.vector_ring;
+            scratch.y.resize(ring, zero);
+            scratch.z.resize(projection.terms * ring, zero);
+            scratch.sums.resize(projection.terms, zero);
+        }
+        None => scratch.y.resize(n, zero),
+    }
     let lanes = S::F64_LANES;
     for ((w, out), redo) in pass
         .omegas
@@ -142,8 +173,17 @@ fn solve_block<S: Simd, const W: usize>(
     redo: &mut [bool],
 ) {
     let terms = s.terms();
-    let Scratch { a, y } = scratch;
-    let mut ok = factor_and_solve(simd, s, a, y, None, w);
+    let Scratch { a, y, z, sums } = scratch;
+    let projected = terms.projection.as_ref().map(|projection| {
+        sums.fill([CLanes::zero(simd); W]);
+        Projected {
+            projection,
+            z: &mut z[..],
+            sums: &mut sums[..],
+        }
+    });
+    let projects = projected.is_some();
+    let mut ok = factor_and_solve(simd, s, a, y, None, projected, w);
     let infinity = ln::splat(simd, f64::INFINITY);
     let n_out = terms.plain.len();
     let sys = s.system();
@@ -154,7 +194,7 @@ fn solve_block<S: Simd, const W: usize>(
         let plain = terms.plain[o];
         // Two plain outputs side by side go out together, each frequency's pair as one
         // group of four values: a quarter of the shuffles of handing out one by one.
-        if plain != NOT_PLAIN && o + 1 < n_out && terms.plain[o + 1] != NOT_PLAIN {
+        if !projects && plain != NOT_PLAIN && o + 1 < n_out && terms.plain[o + 1] != NOT_PLAIN {
             let (first, second) = (&y[plain as usize], &y[terms.plain[o + 1] as usize]);
             for r in 0..W {
                 let from = r * lanes;
@@ -174,7 +214,7 @@ fn solve_block<S: Simd, const W: usize>(
             o += 2;
             continue;
         }
-        let output = if plain != NOT_PLAIN {
+        let output = if plain != NOT_PLAIN && !projects {
             // A DOF itself, tested finite with the others.
             y[plain as usize]
         } else {
@@ -185,8 +225,10 @@ fn solve_block<S: Simd, const W: usize>(
             for &t in &terms.output_terms[group] {
                 let t = t as usize;
                 // The first coefficient's product (a unit one copies), then the rest added:
-                // the values of adding them all to zero, up to the sign of a zero.
+                // the values of adding them all to zero, up to the sign of a zero. The
+                // projected walk has summed the term already.
                 let (mut value, rest) = match terms.term(t) {
+                    _ if projects => (sums[t], &[][..]),
                     [] => ([CLanes::zero(simd); W], &[][..]),
                     [(k, coefficient), rest @ ..] => {
                         let yk = y[*k as usize];
@@ -283,6 +325,11 @@ pub(super) fn mark_redo<S: Simd, const W: usize>(simd: S, ok: &[S::m64s; W], red
 /// entries): each multiplier ends in its entry below the diagonal; the pivots do not stay
 /// (their ring is reused), so a caller that solves again on the factor takes their
 /// reciprocals in `recips` (one per column).
+///
+/// With `projected`, the walk keeps nothing for a backward pass: y is a ring of
+/// [`vector_ring`](super::program::LanesProgram::vector_ring) entries, the output terms'
+/// values end in the projection's sums ([`Projection`]), and the test is that every
+/// value of y and the outputs (tested by the caller) are finite.
 #[inline(always)]
 pub(super) fn factor_and_solve<S: Simd, const W: usize>(
     simd: S,
@@ -290,10 +337,17 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
     a: &mut [[CLanes<S>; W]],
     y: &mut [[CLanes<S>; W]],
     mut recips: Option<&mut [[CLanes<S>; W]]>,
+    mut projected: Option<Projected<'_, S, W>>,
     w: [S::f64s; W],
 ) -> [S::m64s; W] {
     let (program, terms) = (s.program(), s.terms());
     let lanes = &program.lanes;
+    // y_k's entry: its own, or its place in the ring.
+    let (keep, mask) = match projected {
+        Some(_) => (false, lanes.vector_ring - 1),
+        None => (true, usize::MAX),
+    };
+    let mut parts = [CLanes::zero(simd); W];
     // No closures here: they would not inherit the instruction set `simd` was compiled for.
     let mut w2 = w;
     for r in 0..W {
@@ -375,28 +429,40 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
                 value[r].sub_mul(simd, &l[r], &unscaled[r]);
             }
             a[(target & !FIRST) as usize] = value;
-            a[column] = l;
+            if keep {
+                a[column] = l;
+            }
             // Its forward update with the multiplier at hand.
+            let mut scaled = None;
             if step.flags & SCALED != 0 {
                 let yk = if step.flags & FRESH_Y != 0 {
                     rhs_entry!(k)
                 } else {
-                    y[k]
+                    y[k & mask]
                 };
                 let i = lanes.forward[step.forward as usize];
                 let i_entry = (i & !FIRST) as usize;
                 let mut target = if i & FIRST != 0 {
                     rhs_entry!(i_entry)
                 } else {
-                    y[i_entry]
+                    y[i_entry & mask]
                 };
                 for r in 0..W {
                     target[r].sub_mul(simd, &l[r], &yk[r]);
                 }
-                y[i_entry] = target;
+                y[i_entry & mask] = target;
+                let mut value = yk;
                 for r in 0..W {
-                    y[k][r] = yk[r].mul(simd, &recip[r]);
+                    value[r] = yk[r].mul(simd, &recip[r]);
                 }
+                scaled = Some(value);
+            }
+            if let Some(projected) = projected.as_mut() {
+                let rows = &lanes.row_of[column..column + 1];
+                project_column(simd, projected, k, rows, &[l], scaled.as_ref(), mask);
+                add_parts(simd, &mut parts, scaled.as_ref());
+            } else if let Some(value) = scaled {
+                y[k] = value;
             }
             continue;
         }
@@ -429,11 +495,12 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
         }
         // L y = b: column k's share, now that y_k and the column are final; then y_k ← y_k/d_k.
         // A y_k that is not scaled is exactly 0 (no right-hand side or update reaches it).
+        let mut scaled = None;
         if step.flags & SCALED != 0 {
             let yk = if step.flags & FRESH_Y != 0 {
                 rhs_entry!(k)
             } else {
-                y[k]
+                y[k & mask]
             };
             let forward = &lanes.forward[step.forward as usize..][..rows];
             for (&i, l) in forward.iter().zip(&a[column..column + rows]) {
@@ -441,16 +508,28 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
                 let mut target = if i & FIRST != 0 {
                     rhs_entry!(i_entry)
                 } else {
-                    y[i_entry]
+                    y[i_entry & mask]
                 };
                 for r in 0..W {
                     target[r].sub_mul(simd, &l[r], &yk[r]);
                 }
-                y[i_entry] = target;
+                y[i_entry & mask] = target;
             }
+            let mut value = yk;
             for r in 0..W {
-                y[k][r] = yk[r].mul(simd, &recip[r]);
+                value[r] = yk[r].mul(simd, &recip[r]);
             }
+            scaled = Some(value);
+        }
+        if let Some(projected) = projected.as_mut() {
+            let (ls, rows) = (
+                &a[column..column + rows],
+                &lanes.row_of[column..column + rows],
+            );
+            project_column(simd, projected, k, rows, ls, scaled.as_ref(), mask);
+            add_parts(simd, &mut parts, scaled.as_ref());
+        } else if let Some(value) = scaled {
+            y[k] = value;
         }
     }
     debug_assert_eq!(
@@ -465,8 +544,8 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
     // per lane is finite unless some part is not (or finite ones overflow the sum, a lane
     // the scalar path then solves as well), in adds that leave the multiply units alone.
     let infinity = ln::splat(simd, f64::INFINITY);
-    let mut parts = [CLanes::zero(simd); W];
-    for (k, step) in lanes.columns.iter().enumerate().rev() {
+    let backward = if keep { &lanes.columns[..] } else { &[] };
+    for (k, step) in backward.iter().enumerate().rev() {
         let mut target = if step.flags & SCALED != 0 {
             y[k]
         } else {
@@ -491,14 +570,81 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
             }
         }
         y[k] = target;
-        for r in 0..W {
-            parts[r].re = simd.add_f64s(parts[r].re, target[r].re);
-            parts[r].im = simd.add_f64s(parts[r].im, target[r].im);
-        }
+        add_parts(simd, &mut parts, Some(&target));
     }
     for r in 0..W {
         let sum = simd.abs_f64s(simd.add_f64s(parts[r].re, parts[r].im));
         ok[r] = simd.and_m64s(ok[r], simd.less_than_f64s(sum, infinity));
     }
     ok
+}
+
+/// `value` added to the parts whose sum is tested finite.
+#[inline(always)]
+fn add_parts<S: Simd, const W: usize>(
+    simd: S,
+    parts: &mut [CLanes<S>; W],
+    value: Option<&[CLanes<S>; W]>,
+) {
+    if let Some(value) = value {
+        for r in 0..W {
+            parts[r].re = simd.add_f64s(parts[r].re, value[r].re);
+            parts[r].im = simd.add_f64s(parts[r].im, value[r].im);
+        }
+    }
+}
+
+/// Column k's share of the output terms' forward substitutions (the column factored, its
+/// multipliers `ls` of the DOFs `rows`): each term that reaches the column adds z_k · y_k
+/// (`scaled`, D⁻¹ L⁻¹ b at k; none where it is exactly 0) to its sum and takes l_i z_k
+/// from each row's z_i.
+#[inline(always)]
+fn project_column<S: Simd, const W: usize>(
+    simd: S,
+    projected: &mut Projected<'_, S, W>,
+    k: usize,
+    rows: &[u32],
+    ls: &[[CLanes<S>; W]],
+    scaled: Option<&[CLanes<S>; W]>,
+    mask: usize,
+) {
+    let Projected {
+        projection,
+        z,
+        sums,
+    } = projected;
+    let ring = mask + 1;
+    for step in projection.column(k) {
+        let term = step.term as usize;
+        let z = &mut z[term * ring..(term + 1) * ring];
+        let zk = if step.fresh {
+            real_lanes(simd, step.coefficient)
+        } else {
+            z[k & mask]
+        };
+        if let Some(yk) = scaled {
+            for r in 0..W {
+                sums[term][r].add_mul(simd, &zk[r], &yk[r]);
+            }
+        }
+        let firsts = &projection.rows[step.rows as usize..][..rows.len()];
+        for ((l, &i), &(first, coefficient)) in ls.iter().zip(rows).zip(firsts) {
+            let entry = i as usize & mask;
+            let mut target = if first {
+                real_lanes(simd, coefficient)
+            } else {
+                z[entry]
+            };
+            for r in 0..W {
+                target[r].sub_mul(simd, &l[r], &zk[r]);
+            }
+            z[entry] = target;
+        }
+    }
+}
+
+/// The real number `c` in every lane of `W` registers.
+#[inline(always)]
+fn real_lanes<S: Simd, const W: usize>(simd: S, c: f64) -> [CLanes<S>; W] {
+    [CLanes::new(ln::splat(simd, c), ln::splat(simd, 0.0)); W]
 }

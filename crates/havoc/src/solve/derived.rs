@@ -172,7 +172,7 @@ fn derived_walk<S: Simd, const W: usize>(simd: S, pass: DerivedPass<'_>) {
         // The pivots' reciprocals as the factorisation formed them, where the derived
         // right-hand sides are solved on the factor too.
         let recips_out = (!pass.derived.is_empty()).then_some(&mut recips[..]);
-        let mut ok = factor_and_solve::<S, W>(simd, s, &mut a, &mut x, recips_out, registers);
+        let mut ok = factor_and_solve::<S, W>(simd, s, &mut a, &mut x, recips_out, None, registers);
         write_lanes(&x, plan, out, 0, count);
         for (p, d) in pass.derived.iter().enumerate() {
             for (value, &(kb, cb)) in b.iter_mut().zip(&d.rhs) {

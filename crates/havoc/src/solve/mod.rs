@@ -8,5 +8,6 @@ pub(crate) mod batched;
 pub(crate) mod derived;
 pub mod family;
 pub(crate) mod program;
+pub(crate) mod projection;
 pub mod solver;
 pub mod sweep;

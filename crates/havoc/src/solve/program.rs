@@ -9,6 +9,8 @@
 use havoc_model::plan::Plan;
 use havoc_model::Evaluated;
 
+use super::projection::Projection;
+
 /// The plan's steps in the batched walk's order (indices permuted, as the plan's): made once
 /// per plan and shared by the solvers of every parameter set.
 #[derive(Clone, Debug)]
@@ -45,6 +47,11 @@ pub(crate) struct Program {
 pub(crate) struct LanesProgram {
     /// Entries of the walk's factor: the plan's off-diagonal slots, then the ring.
     pub len: usize,
+    /// Entries of a ring of vectors indexed by DOF (k's at k mod it, a power of two): as
+    /// long as the ring of diagonals at least, so that y_k or a term's z_k, which live from
+    /// the first update that reaches them until column k, never share a live entry (see
+    /// [`Projection`](super::projection::Projection)).
+    pub vector_ring: usize,
     /// Column k's step.
     pub columns: Vec<ColumnStep>,
     /// The updates, column by column (from [`ColumnStep::targets`]) in the walk's order: the
@@ -151,6 +158,9 @@ pub(crate) struct SystemTerms {
     /// (K, M, C) of the slots [`LanesProgram::z_order`] names, in that order: the batched
     /// walk reads Z(ω)'s entries from one stream instead of three arrays through indices.
     pub z_stream: Vec<[f64; 3]>,
+    /// The output terms' forward substitutions where the batched walk projects its outputs
+    /// instead of keeping the factor (see [`Projection`]).
+    pub projection: Option<Projection>,
 }
 
 impl SystemTerms {
@@ -170,6 +180,7 @@ impl SystemTerms {
             output_terms: Vec::new(),
             plain: Vec::new(),
             z_stream: Vec::new(),
+            projection: None,
         };
         terms.fill(plan, program, sys, slot_kmc);
         terms
@@ -249,6 +260,18 @@ impl SystemTerms {
             self.plain.push(plain);
         }
         self.output_term_start.push(self.output_terms.len() as u32);
+    }
+
+    /// Whether the batched walk projects the outputs (its terms' substitutions made for
+    /// these coefficients) or keeps the factor for a backward pass.
+    pub fn project(&mut self, plan: &Plan, program: &Program, on: bool) {
+        if !on {
+            self.projection = None;
+            return;
+        }
+        let mut projection = self.projection.take().unwrap_or_default();
+        projection.fill(plan, &program.lanes, self);
+        self.projection = Some(projection);
     }
 
     /// Output term t's nonzero coefficients.
@@ -468,6 +491,7 @@ impl LanesProgram {
             .collect();
         LanesProgram {
             len: below + ring.min(n),
+            vector_ring: ring.min(n).next_power_of_two(),
             columns,
             targets,
             forward,
