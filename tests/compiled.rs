@@ -538,6 +538,48 @@ fn the_batched_interpreter_agrees_with_the_scalar_one() {
     eprintln!("batched interpreter: worst relative difference {worst:e}");
 }
 
+/// The projected walk's rings of term values stay within the kept factor's memory: asked for
+/// on a star (a hub mass on the input, each leaf on the hub, every leaf an output), whose hub
+/// every leaf's column updates so that the ring spans the model, it is taken for 30 leaves
+/// (30 terms × 32 entries, below `PROJECTED_RING_ENTRIES`) and not for 100 (100 × 128, above
+/// both that and the kept factor and DOFs), and the values are the scalar solve's either way.
+#[test]
+fn the_projected_walk_is_not_taken_where_its_terms_outgrow_the_factor() {
+    for (leaves, projects) in [(30, true), (100, false)] {
+        let mut text = String::from(
+            "model star {\n    input base: x;\n    mass hub = 1 kg;\n    \
+             link h: base -- hub { k = 1e5 N/m, c = 20 N*s/m }\n",
+        );
+        for i in 0..leaves {
+            let k = 1e4 * (1.0 + 0.01 * i as f64);
+            text.push_str(&format!(
+                "    mass m{i} = 0.1 kg;\n    link l{i}: hub -- m{i} {{ k = {k:?} N/m, c = 3 N*s/m }}\n    output T{i} = m{i} / base;\n"
+            ));
+        }
+        text.push_str("}\n");
+        let model = havoc_tests::load_text(&text);
+        let eqs = havoc_model::derive(&model);
+        let mut solver =
+            Solver::new(&eqs, &model.defaults()).with_output_walk(OutputWalk::Projected);
+        assert_eq!(solver.projects_outputs(), projects, "{leaves} leaves");
+        assert!(
+            !Solver::new(&eqs, &model.defaults()).projects_outputs(),
+            "{leaves} leaves: the terms' substitutions cost more than the backward pass"
+        );
+        let omegas: Vec<f64> = (1..=20).map(|i| 37.0 * i as f64).collect();
+        let mut batched = vec![Complex64::new(0.0, 0.0); omegas.len() * leaves];
+        solver.outputs_batched(&omegas, &mut batched).unwrap();
+        let mut scalar = vec![Complex64::new(0.0, 0.0); leaves];
+        for (i, &w) in omegas.iter().enumerate() {
+            solver.outputs_at(w, &mut scalar).unwrap();
+            let scale = scalar.iter().map(|z| z.norm()).fold(1e-300, f64::max);
+            for (x, y) in batched[i * leaves..(i + 1) * leaves].iter().zip(&scalar) {
+                assert!((x - y).norm() <= 1e-12 * scale, "ω={w}: {x} vs {y}");
+            }
+        }
+    }
+}
+
 /// A pivot that is exactly zero in one lane sends that lane to the pivoting
 /// scalar path: the zero-pivot chain of the compiled test, interpreted.
 #[test]

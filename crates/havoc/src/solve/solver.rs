@@ -77,6 +77,11 @@ pub struct Solver {
     projects: bool,
 }
 
+/// Entries (of one block's registers of frequencies each) the projected walk's rings of term
+/// values may hold whatever the kept factor's size: 1 MB at 2 × 8 lanes, so that the guard on
+/// their memory (see [`OutputWalk::Projected`]) never turns a small model's projection away.
+pub const PROJECTED_RING_ENTRIES: usize = 4_096;
+
 /// How [`Solver::outputs_batched`] forms the outputs from the factorisation: the same values
 /// to rounding either way.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -97,7 +102,10 @@ pub enum OutputWalk {
     /// Each output term's coefficients substituted forward beside the right-hand side as the
     /// walk factors, its value the sum of their products with D⁻¹ L⁻¹ b: no backward pass
     /// and no factor kept. DOFs are not formed, so the test that each is finite becomes one
-    /// of every forward-substituted value and output.
+    /// of every value of D⁻¹ L⁻¹ b and every output. Not taken, even when asked for, where
+    /// the terms' rings of values would hold more than [`PROJECTED_RING_ENTRIES`] entries
+    /// and more than the kept factor and DOFs do (many output terms over a wide elimination
+    /// tree): the kept factor's walk is then the one whose memory is bounded by the model's.
     Projected,
 }
 
@@ -203,11 +211,14 @@ impl Solver {
         let (plan, program) = (&self.plan, &self.program);
         self.terms
             .project(plan, program, walk != OutputWalk::KeptFactor);
+        let kept_entries = (program.lanes.len + self.system.n).max(PROJECTED_RING_ENTRIES);
         self.projects = match (walk, &self.terms.projection) {
-            (OutputWalk::Auto, Some(projection)) => {
-                projection.work() <= program.lanes.row_of.len() + self.system.n
+            (OutputWalk::KeptFactor, _) | (_, None) => false,
+            (walk, Some(projection)) => {
+                projection.terms * program.lanes.vector_ring <= kept_entries
+                    && (walk == OutputWalk::Projected
+                        || projection.work() <= program.lanes.row_of.len() + self.system.n)
             }
-            (walk, _) => walk == OutputWalk::Projected,
         };
         if !self.projects {
             self.terms.projection = None;
