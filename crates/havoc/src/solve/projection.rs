@@ -5,7 +5,8 @@
 //! DOF's entries are dead once the column is done, and the entries of y and of each term's
 //! z live in a ring, as the diagonals do. For a large model with few output terms, the
 //! walk's working set is then the elimination's front instead of the whole factor (for a
-//! chain of 10,000 DOFs, three entries instead of 5 MB a block of frequencies).
+//! chain of 10,000 DOFs, a ring of at most four entries instead of 5 MB a block of 2 × 8
+//! frequencies).
 
 use havoc_model::plan::Plan;
 
