@@ -152,6 +152,48 @@ fn the_batched_walks_of_a_ten_thousand_dof_chain_match_its_recursion() {
     }
 }
 
+/// The projected walk's steps stay within the kept factor's memory: asked for on a chain of
+/// 600 DOFs with every DOF an output (600 terms, each substituted over the columns between it
+/// and the middle, where the ordering meets: 150 columns of two steps on average, some
+/// 180,000 steps, more than 8 × the 4,096 entries it may take), the solver keeps the factor;
+/// with 20 of them (some 6,000 steps) it projects; the outputs equal the recursion either way.
+#[test]
+fn the_projected_walk_is_not_taken_where_its_steps_outgrow_the_factor() {
+    let n = 600;
+    let omegas: Vec<f64> = (1..=20)
+        .map(|i| 2.0 * std::f64::consts::PI * 0.3 * i as f64)
+        .collect();
+    for (outputs, projects) in [
+        ((0..n).step_by(30).collect::<Vec<_>>(), true),
+        ((0..n).collect(), false),
+    ] {
+        let model = load_text(&chain_text(n, &outputs));
+        let eqs = havoc_model::derive(&model);
+        let mut solver = havoc::Solver::new(&eqs, &model.defaults())
+            .with_output_walk(havoc::OutputWalk::Projected);
+        assert_eq!(
+            solver.projects_outputs(),
+            projects,
+            "{} outputs",
+            outputs.len()
+        );
+        let mut got = vec![Complex64::new(0.0, 0.0); omegas.len() * outputs.len()];
+        solver.outputs_batched(&omegas, &mut got).unwrap();
+        for (i, &w) in omegas.iter().enumerate() {
+            let want = recursion(n, w);
+            for (o, &dof) in outputs.iter().enumerate() {
+                let got = got[i * outputs.len() + o];
+                let e = (got - want[dof]).norm() / want[dof].norm();
+                assert!(
+                    e < 1e-10,
+                    "T{dof} at {w} rad/s: {got} vs {} ({e:e})",
+                    want[dof]
+                );
+            }
+        }
+    }
+}
+
 /// The CLI sweeps the same chain: `havoc sweep` prints the far end's transmissibility as the
 /// recursion gives it.
 #[test]

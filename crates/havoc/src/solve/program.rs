@@ -262,16 +262,18 @@ impl SystemTerms {
         self.output_term_start.push(self.output_terms.len() as u32);
     }
 
-    /// Whether the batched walk projects the outputs (its terms' substitutions made for
-    /// these coefficients) or keeps the factor for a backward pass.
-    pub fn project(&mut self, plan: &Plan, program: &Program, on: bool) {
-        if !on {
+    /// The batched walk's outputs projected, with the terms' substitutions made for these
+    /// coefficients, if `limit` is given and their work is within it; else the factor kept
+    /// for a backward pass.
+    pub fn project(&mut self, plan: &Plan, program: &Program, limit: Option<usize>) {
+        let Some(limit) = limit else {
             self.projection = None;
             return;
-        }
+        };
         let mut projection = self.projection.take().unwrap_or_default();
-        projection.fill(plan, &program.lanes, self);
-        self.projection = Some(projection);
+        if projection.fill(plan, &program.lanes, self, limit) {
+            self.projection = Some(projection);
+        }
     }
 
     /// Output term t's nonzero coefficients.

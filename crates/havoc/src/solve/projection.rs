@@ -52,8 +52,17 @@ pub(crate) struct Projection {
 
 impl Projection {
     /// The steps of `terms`' output terms on `plan` (laid out as `lanes`), in the
-    /// allocations these steps have.
-    pub fn fill(&mut self, plan: &Plan, lanes: &LanesProgram, terms: &SystemTerms) {
+    /// allocations these steps have; false, with the steps left unfinished, as soon as their
+    /// work — the terms' complex multiply-adds, one per reached column (its sum) and per row
+    /// of each — passes `limit` (so that many terms over a large factor never build what
+    /// would not be used).
+    pub fn fill(
+        &mut self,
+        plan: &Plan,
+        lanes: &LanesProgram,
+        terms: &SystemTerms,
+        limit: usize,
+    ) -> bool {
         let n = plan.n;
         self.terms = terms.output_start.len() - 1;
         self.dense.clear();
@@ -90,6 +99,9 @@ impl Projection {
                     let first = !std::mem::replace(&mut self.reached[i], true);
                     self.rows.push((first, self.dense[i]));
                 }
+                if self.rows.len() + self.unsorted.len() > limit {
+                    return false;
+                }
             }
             for &(k, _) in coefficients {
                 self.dense[k as usize] = 0.0;
@@ -115,17 +127,12 @@ impl Projection {
             next[k as usize] += 1;
         }
         self.next = next;
+        true
     }
 
     /// Column k's term steps.
     #[inline(always)]
     pub fn column(&self, k: usize) -> &[TermStep] {
         &self.steps[self.step_start[k] as usize..self.step_start[k + 1] as usize]
-    }
-
-    /// The terms' substitutions' complex multiply-adds: one per reached column (its sum)
-    /// and per row of each.
-    pub fn work(&self) -> usize {
-        self.rows.len() + self.steps.len()
     }
 }

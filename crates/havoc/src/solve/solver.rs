@@ -73,14 +73,21 @@ pub struct Solver {
     pub(crate) walk_scratch: WalkScratch,
     /// Pivots that failed the safety check since construction (dense fallbacks).
     pub fallbacks: usize,
-    /// Whether the batched walk projects the outputs ([`OutputWalk`] decided).
-    projects: bool,
+    /// The work within which the batched walk projects the outputs, none where it keeps
+    /// the factor ([`OutputWalk`] decided, see [`Solver::with_output_walk`]).
+    projection_limit: Option<usize>,
 }
 
 /// Entries (of one block's registers of frequencies each) the projected walk's rings of term
 /// values may hold whatever the kept factor's size: 1 MB at 2 × 8 lanes, so that the guard on
 /// their memory (see [`OutputWalk::Projected`]) never turns a small model's projection away.
 pub const PROJECTED_RING_ENTRIES: usize = 4_096;
+
+/// The projected walk's work (its terms' multiply-adds per register), asked for, may be at
+/// most this many times the kept factor's and DOFs' entries (or [`PROJECTED_RING_ENTRIES`]):
+/// a step takes 16 to 24 bytes where a kept entry takes a block's registers (256 bytes at
+/// 2 × 8 lanes), so the projection never needs more memory than the walk it replaces.
+pub const PROJECTED_WORK_PER_ENTRY: usize = 8;
 
 /// How [`Solver::outputs_batched`] forms the outputs from the factorisation: the same values
 /// to rounding either way.
@@ -89,11 +96,12 @@ pub enum OutputWalk {
     /// [`OutputWalk::Projected`] where the output terms' substitutions take no more
     /// complex multiply-adds than the backward pass and y's stores (one per entry of the
     /// factor below its diagonal and one per DOF), [`OutputWalk::KeptFactor`] otherwise:
-    /// decided at the solver's parameter set, kept when it is renewed. Measured on a Zen 5
-    /// (2026-12-25, 2 × 8 lanes a block): a chain's one output projected took 0.75× the kept
-    /// factor's time a point at 100 DOFs and 0.75–0.8× at 10,000; a tree's (its output's
-    /// terms reach the path to the root only) 0.65× at 100 and 0.57× at 10,000; the reference
-    /// model, 8 DOFs and three outputs of several terms each, 1.15× (so it keeps the factor).
+    /// the same test at each parameter set the solver is renewed at. Measured on a Zen 5
+    /// (2026-12-25, 2 × 8 lanes a block): a chain's one output projected took 0.73–0.75× the
+    /// kept factor's time a point at 100 DOFs and 0.74–0.78× at 10,000; a tree's (its output's
+    /// terms reach the path to the root only) 0.65–0.68× at 100 and 0.57× at 10,000;
+    /// hand8_isolator_dva, 11 DOFs and six outputs of one term each, 1.11–1.22× (so it keeps
+    /// the factor).
     #[default]
     Auto,
     /// The factor kept for a backward substitution that gives every DOF, the outputs
@@ -105,7 +113,9 @@ pub enum OutputWalk {
     /// of every value of D⁻¹ L⁻¹ b and every output. Not taken, even when asked for, where
     /// the terms' rings of values would hold more than [`PROJECTED_RING_ENTRIES`] entries
     /// and more than the kept factor and DOFs do (many output terms over a wide elimination
-    /// tree): the kept factor's walk is then the one whose memory is bounded by the model's.
+    /// tree), or their steps would be more than [`PROJECTED_WORK_PER_ENTRY`] times as many
+    /// (many terms over a large factor): the kept factor's walk is then the one whose memory
+    /// is bounded by the model's.
     Projected,
 }
 
@@ -201,34 +211,30 @@ impl Solver {
             n_outputs,
             walk_scratch: WalkScratch::default(),
             fallbacks: 0,
-            projects: false,
+            projection_limit: None,
         }
         .with_output_walk(OutputWalk::Auto)
     }
 
     /// This solver with the batched walk's outputs formed as `walk` says.
     pub fn with_output_walk(mut self, walk: OutputWalk) -> Solver {
-        let (plan, program) = (&self.plan, &self.program);
-        self.terms
-            .project(plan, program, walk != OutputWalk::KeptFactor);
-        let kept_entries = (program.lanes.len + self.system.n).max(PROJECTED_RING_ENTRIES);
-        self.projects = match (walk, &self.terms.projection) {
-            (OutputWalk::KeptFactor, _) | (_, None) => false,
-            (walk, Some(projection)) => {
-                projection.terms * program.lanes.vector_ring <= kept_entries
-                    && (walk == OutputWalk::Projected
-                        || projection.work() <= program.lanes.row_of.len() + self.system.n)
-            }
+        let (lanes, n) = (&self.program.lanes, self.system.n);
+        let kept_entries = (lanes.len + n).max(PROJECTED_RING_ENTRIES);
+        let rings_fit = self.system.term_output.len() * lanes.vector_ring <= kept_entries;
+        self.projection_limit = match walk {
+            OutputWalk::KeptFactor => None,
+            _ if !rings_fit => None,
+            OutputWalk::Auto => Some(lanes.row_of.len() + n),
+            OutputWalk::Projected => Some(PROJECTED_WORK_PER_ENTRY * kept_entries),
         };
-        if !self.projects {
-            self.terms.projection = None;
-        }
+        self.terms
+            .project(&self.plan, &self.program, self.projection_limit);
         self
     }
 
     /// Whether the batched walk projects the outputs (see [`OutputWalk`]).
     pub fn projects_outputs(&self) -> bool {
-        self.projects
+        self.terms.projection.is_some()
     }
 
     /// The solver of another parameter set's equations on the same plan, made in this one's
@@ -248,7 +254,8 @@ impl Solver {
             &self.system,
             (&self.k, &self.m, &self.c),
         );
-        self.terms.project(plan, &self.program, self.projects);
+        self.terms
+            .project(plan, &self.program, self.projection_limit);
         self.fallbacks = 0;
     }
 
