@@ -465,9 +465,11 @@ fn the_macro_through_havoc_generates_the_same_solver() {
 
 /// The interpreter's batched solve gives the scalar solve's outputs (to
 /// rounding: it multiplies by reciprocals where the scalar path divides) on
-/// every bundled model and fixture, at random parameter sets, over full and
-/// partial batches from 0 Hz to 20 kHz, with the factor kept for a backward
-/// pass and with the outputs projected (each term substituted forward).
+/// every bundled model and fixture and the published models (outputs of every
+/// form: relative motions, velocities, forces, impedances), at random parameter
+/// sets, over full and partial batches from 0 Hz to 20 kHz, with the factor kept
+/// for a backward pass and with the outputs projected (each term substituted
+/// forward).
 #[test]
 fn the_batched_interpreter_agrees_with_the_scalar_one() {
     let mut files: Vec<_> = havoc_tests::BUNDLED.iter().map(|m| model_path(m)).collect();
@@ -478,8 +480,14 @@ fn the_batched_interpreter_agrees_with_the_scalar_one() {
         "bodies",
         "free_pair",
         "buckling_bar",
+        "every_output",
+        "relative",
+        "nodes_only",
     ] {
         files.push(havoc_tests::root().join(format!("tests/fixtures/{fixture}.havoc")));
+    }
+    for published in ["dri", "dong2013_xh"] {
+        files.push(havoc_tests::root().join(format!("models/literature/{published}.havoc")));
     }
     let mut rng = Rng(11);
     let mut worst: f64 = 0.0;
@@ -509,8 +517,17 @@ fn the_batched_interpreter_agrees_with_the_scalar_one() {
                         for (i, &w) in omegas.iter().enumerate() {
                             solver.outputs_at(w, &mut scalar).unwrap();
                             let row = &batched[i * n_out..(i + 1) * n_out];
-                            let scale = scalar.iter().map(|z| z.norm()).fold(1e-300, f64::max);
+                            // An output undefined there (an impedance at 0 Hz) is NaN on both.
+                            let scale = scalar
+                                .iter()
+                                .map(|z| z.norm())
+                                .filter(|z| z.is_finite())
+                                .fold(1e-300, f64::max);
                             for (x, y) in row.iter().zip(&scalar) {
+                                if y.is_nan() {
+                                    assert!(x.is_nan(), "{path:?} set {set} ({walk:?}) ω={w}: {x}");
+                                    continue;
+                                }
                                 let rel = (x - y).norm() / scale;
                                 worst = worst.max(rel);
                                 assert!(
