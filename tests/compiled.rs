@@ -489,6 +489,11 @@ fn the_batched_interpreter_agrees_with_the_scalar_one() {
     for published in ["dri", "dong2013_xh"] {
         files.push(havoc_tests::root().join(format!("models/literature/{published}.havoc")));
     }
+    let mut omegas: Vec<f64> = log_grid(0.01, 20_000.0, 203)
+        .iter()
+        .map(|f| 2.0 * std::f64::consts::PI * f)
+        .collect();
+    omegas.insert(0, 0.0);
     let mut rng = Rng(11);
     let mut worst: f64 = 0.0;
     for path in &files {
@@ -505,11 +510,6 @@ fn the_batched_interpreter_agrees_with_the_scalar_one() {
                 let mut solver = Solver::new(&eqs, &values).with_output_walk(walk);
                 assert_eq!(solver.projects_outputs(), walk == OutputWalk::Projected);
                 let n_out = solver.n_outputs();
-                let mut omegas: Vec<f64> = log_grid(0.01, 20_000.0, 203)
-                    .iter()
-                    .map(|f| 2.0 * std::f64::consts::PI * f)
-                    .collect();
-                omegas.insert(0, 0.0);
                 let mut batched = vec![Complex64::new(0.0, 0.0); omegas.len() * n_out];
                 let mut scalar = vec![Complex64::new(0.0, 0.0); n_out];
                 match solver.outputs_batched(&omegas, &mut batched) {

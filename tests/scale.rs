@@ -135,18 +135,7 @@ fn the_batched_walks_of_a_ten_thousand_dof_chain_match_its_recursion() {
             let mut solver = solver.clone().with_output_walk(walk);
             let mut got = vec![Complex64::new(0.0, 0.0); omegas.len() * outputs.len()];
             solver.outputs_batched(&omegas, &mut got).unwrap();
-            for (i, want) in wants.iter().enumerate() {
-                for (o, &dof) in outputs.iter().enumerate() {
-                    let got = got[i * outputs.len() + o];
-                    let e = (got - want[dof]).norm() / want[dof].norm();
-                    assert!(
-                        e < 1e-10,
-                        "{walk:?}: T{dof} at {} rad/s: {got} vs {} ({e:e})",
-                        omegas[i],
-                        want[dof]
-                    );
-                }
-            }
+            assert_rows_match(&got, outputs, &omegas, &wants, &format!("{walk:?}"));
             assert_eq!(solver.fallbacks, 0);
         }
     }
@@ -179,17 +168,34 @@ fn the_projected_walk_is_not_taken_where_its_steps_outgrow_the_factor() {
         );
         let mut got = vec![Complex64::new(0.0, 0.0); omegas.len() * outputs.len()];
         solver.outputs_batched(&omegas, &mut got).unwrap();
-        for (i, &w) in omegas.iter().enumerate() {
-            let want = recursion(n, w);
-            for (o, &dof) in outputs.iter().enumerate() {
-                let got = got[i * outputs.len() + o];
-                let e = (got - want[dof]).norm() / want[dof].norm();
-                assert!(
-                    e < 1e-10,
-                    "T{dof} at {w} rad/s: {got} vs {} ({e:e})",
-                    want[dof]
-                );
-            }
+        let wants: Vec<Vec<Complex64>> = omegas.iter().map(|&w| recursion(n, w)).collect();
+        assert_rows_match(
+            &got,
+            &outputs,
+            &omegas,
+            &wants,
+            &format!("{} outputs", outputs.len()),
+        );
+    }
+}
+
+/// Rows of batched outputs (`got`, one row of `outputs`' DOFs per frequency of `omegas`)
+/// equal to 1e-10 the recursion's motions `wants` (every DOF's, per frequency).
+fn assert_rows_match(
+    got: &[Complex64],
+    outputs: &[usize],
+    omegas: &[f64],
+    wants: &[Vec<Complex64>],
+    label: &str,
+) {
+    for ((row, want), w) in got.chunks(outputs.len()).zip(wants).zip(omegas) {
+        for (&got, &dof) in row.iter().zip(outputs) {
+            let e = (got - want[dof]).norm() / want[dof].norm();
+            assert!(
+                e < 1e-10,
+                "{label}: T{dof} at {w} rad/s: {got} vs {} ({e:e})",
+                want[dof]
+            );
         }
     }
 }
