@@ -7,7 +7,13 @@
 //!
 //! A lane whose pivot fails the scalar solver's test (or with a DOF or an
 //! output that is not finite) is solved again by the scalar path, which
-//! pivots and reports; the other lanes keep their values.
+//! pivots and reports; the other lanes keep their values. Only the DOFs the
+//! outputs need are formed ([`SystemTerms::formed`]), as a compiled kernel's
+//! dead code leaves the others out: one that no output depends on and that
+//! alone overflows is not reported here (the scalar solve forms and tests
+//! every DOF).
+//!
+//! [`SystemTerms::formed`]: super::program::SystemTerms::formed
 //!
 //! The outputs come from the DOFs after a backward pass over the kept factor,
 //! or, where the solver projects them ([`OutputWalk`](crate::OutputWalk)),
@@ -183,7 +189,7 @@ fn solve_block<S: Simd, const W: usize>(
         }
     });
     let projects = projected.is_some();
-    let mut ok = factor_and_solve(simd, s, a, y, None, projected, w);
+    let mut ok = factor_and_solve(simd, s, a, y, Takes::Outputs, projected, w);
     let infinity = ln::splat(simd, f64::INFINITY);
     let n_out = terms.plain.len();
     let sys = s.system();
@@ -315,16 +321,27 @@ pub(super) fn mark_redo<S: Simd, const W: usize>(simd: S, ok: &[S::m64s; W], red
     }
 }
 
+/// What a caller of [`factor_and_solve`] takes from the walk besides its mask.
+pub(super) enum Takes<'r, S: Simd, const W: usize> {
+    /// The DOFs the outputs need
+    /// ([`SystemTerms::formed`](super::program::SystemTerms::formed)); the others' entries of
+    /// y are left unspecified.
+    Outputs,
+    /// Every DOF, and the pivots' reciprocals into the slice (one per column) if one is given.
+    EveryDof(Option<&'r mut [[CLanes<S>; W]]>),
+}
+
 /// Z(ω) factored in `a` at one block of frequencies `w` and the model's right-hand side
 /// solved into `y` (in the plan's order), in the program's order: column by column, the
 /// column is factored and its forward substitution done, then one backward pass. Z's entries
 /// and the right-hand side's are formed by the step that first reads or updates them
 /// ([`FIRST`]): none is stored only to be loaded again. The lanes whose pivot fails the
 /// scalar solver's test, or with a DOF that is not finite, are cleared in the mask returned.
+/// Which DOFs are formed is what the caller `takes`.
 /// `a` is in the walk's layout ([`LanesProgram`](super::program::LanesProgram), `len`
 /// entries): each multiplier ends in its entry below the diagonal; the pivots do not stay
 /// (their ring is reused), so a caller that solves again on the factor takes their
-/// reciprocals in `recips` (one per column).
+/// reciprocals ([`Takes::EveryDof`]).
 ///
 /// With `projected`, the walk keeps nothing for a backward pass: y is a ring of
 /// [`vector_ring`](super::program::LanesProgram::vector_ring) entries, the output terms'
@@ -336,10 +353,14 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
     s: &Solver,
     a: &mut [[CLanes<S>; W]],
     y: &mut [[CLanes<S>; W]],
-    mut recips: Option<&mut [[CLanes<S>; W]]>,
+    takes: Takes<'_, S, W>,
     mut projected: Option<Projected<'_, S, W>>,
     w: [S::f64s; W],
 ) -> [S::m64s; W] {
+    let (every_dof, mut recips) = match takes {
+        Takes::Outputs => (false, None),
+        Takes::EveryDof(recips) => (true, recips),
+    };
     let (program, terms) = (s.program(), s.terms());
     let lanes = &program.lanes;
     // y_k's entry: its own, or its place in the ring.
@@ -347,6 +368,8 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
         Some(_) => (false, lanes.vector_ring - 1),
         None => (true, usize::MAX),
     };
+    // The projected walk's sums take every scaled y_k.
+    let every_dof = every_dof || !keep;
     let mut parts = [CLanes::zero(simd); W];
     // No closures here: they would not inherit the instruction set `simd` was compiled for.
     let mut w2 = w;
@@ -382,7 +405,11 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
         }};
     }
     let mut ok = [ln::all_ok(simd); W];
-    for (k, (step, &[fa, fb, fc])) in lanes.columns.iter().zip(&terms.floors).enumerate() {
+    let columns = lanes.columns.iter().zip(&terms.floors).zip(&terms.formed);
+    for (k, ((step, &[fa, fb, fc]), &formed)) in columns.enumerate() {
+        // A DOF the caller does not need formed keeps no multiplier for the backward pass
+        // and needs no y_k scaled: its forward updates are all it gives.
+        let form = every_dof || formed;
         let column = step.below as usize;
         let rows = step.rows as usize;
         // The rows that other rows' updates read unscaled, where no update has stored them.
@@ -429,7 +456,7 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
                 value[r].sub_mul(simd, &l[r], &unscaled[r]);
             }
             a[(target & !FIRST) as usize] = value;
-            if keep {
+            if keep && form {
                 a[column] = l;
             }
             // Its forward update with the multiplier at hand.
@@ -451,11 +478,13 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
                     target[r].sub_mul(simd, &l[r], &yk[r]);
                 }
                 y[i_entry & mask] = target;
-                let mut value = yk;
-                for r in 0..W {
-                    value[r] = yk[r].mul(simd, &recip[r]);
+                if form {
+                    let mut value = yk;
+                    for r in 0..W {
+                        value[r] = yk[r].mul(simd, &recip[r]);
+                    }
+                    scaled = Some(value);
                 }
-                scaled = Some(value);
             }
             if let Some(projected) = projected.as_mut() {
                 let rows = &lanes.row_of[column..column + 1];
@@ -515,11 +544,13 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
                 }
                 y[i_entry & mask] = target;
             }
-            let mut value = yk;
-            for r in 0..W {
-                value[r] = yk[r].mul(simd, &recip[r]);
+            if form {
+                let mut value = yk;
+                for r in 0..W {
+                    value[r] = yk[r].mul(simd, &recip[r]);
+                }
+                scaled = Some(value);
             }
-            scaled = Some(value);
         }
         if let Some(projected) = projected.as_mut() {
             let (ls, rows) = (
@@ -539,13 +570,16 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
     );
     // Lᵀ x = y, in the plan's order, k from the last DOF down: y_k's updates summed in
     // registers, then y_k is final and added to the test while it is at hand (not in one
-    // more pass over y, which a large model reads from memory). As the scalar solve, every
-    // DOF must be finite, not only those the outputs combine: the sum of every DOF's parts
-    // per lane is finite unless some part is not (or finite ones overflow the sum, a lane
-    // the scalar path then solves as well), in adds that leave the multiply units alone.
+    // more pass over y, which a large model reads from memory). Every DOF formed must be
+    // finite, not only those the outputs combine: the sum of their parts per lane is finite
+    // unless some part is not (or finite ones overflow the sum, a lane the scalar path then
+    // solves as well), in adds that leave the multiply units alone.
     let infinity = ln::splat(simd, f64::INFINITY);
     let backward = if keep { &lanes.columns[..] } else { &[] };
-    for (k, step) in backward.iter().enumerate().rev() {
+    for (k, (step, &formed)) in backward.iter().zip(&terms.formed).enumerate().rev() {
+        if !(every_dof || formed) {
+            continue;
+        }
         let mut target = if step.flags & SCALED != 0 {
             y[k]
         } else {

@@ -10,7 +10,7 @@ use havoc_core::lanes::{self as ln, CLanes, Simd};
 use havoc_model::plan::Plan;
 use num_complex::Complex64;
 
-use super::batched::{block_registers, factor_and_solve, mark_redo, WIDE};
+use super::batched::{block_registers, factor_and_solve, mark_redo, Takes, WIDE};
 use crate::solver::{SolveError, Solver};
 
 /// A right-hand side made from each frequency's solution x: b(ω) = kb + iω cb − D(ω) x, with
@@ -172,7 +172,15 @@ fn derived_walk<S: Simd, const W: usize>(simd: S, pass: DerivedPass<'_>) {
         // The pivots' reciprocals as the factorisation formed them, where the derived
         // right-hand sides are solved on the factor too.
         let recips_out = (!pass.derived.is_empty()).then_some(&mut recips[..]);
-        let mut ok = factor_and_solve::<S, W>(simd, s, &mut a, &mut x, recips_out, None, registers);
+        let mut ok = factor_and_solve::<S, W>(
+            simd,
+            s,
+            &mut a,
+            &mut x,
+            Takes::EveryDof(recips_out),
+            None,
+            registers,
+        );
         write_lanes(&x, plan, out, 0, count);
         for (p, d) in pass.derived.iter().enumerate() {
             for (value, &(kb, cb)) in b.iter_mut().zip(&d.rhs) {

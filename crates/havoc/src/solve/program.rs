@@ -161,6 +161,11 @@ pub(crate) struct SystemTerms {
     /// The output terms' forward substitutions where the batched walk projects its outputs
     /// instead of keeping the factor (see [`Projection`]).
     pub projection: Option<Projection>,
+    /// Whether the outputs need DOF k (permuted position) formed: an output term reads it, or
+    /// it is a row of a column whose DOF they need, as x_k = y_k − Σ l_ik x_i over the rows i
+    /// of column k (ancestors in the elimination tree). The batched walk of the outputs forms
+    /// these alone, as a compiled kernel's dead code leaves the others unformed.
+    pub formed: Vec<bool>,
 }
 
 impl SystemTerms {
@@ -181,6 +186,7 @@ impl SystemTerms {
             plain: Vec::new(),
             z_stream: Vec::new(),
             projection: None,
+            formed: Vec::new(),
         };
         terms.fill(plan, program, sys, slot_kmc);
         terms
@@ -260,6 +266,19 @@ impl SystemTerms {
             self.plain.push(plain);
         }
         self.output_term_start.push(self.output_terms.len() as u32);
+        self.formed.clear();
+        self.formed.resize(n, false);
+        for &(k, _) in &self.outputs {
+            self.formed[k as usize] = true;
+        }
+        // Rows lie below their column, so one pass in the plan's order closes the set.
+        for k in 0..n {
+            if self.formed[k] {
+                for &(i, _) in &plan.columns[k] {
+                    self.formed[i] = true;
+                }
+            }
+        }
     }
 
     /// The batched walk's outputs projected, with the terms' substitutions made for these
@@ -668,5 +687,53 @@ mod tests {
         for path in ["models/tool_hand8.havoc", "tests/fixtures/bodies.havoc"] {
             check_layout(&plan_of(path));
         }
+    }
+}
+
+#[cfg(test)]
+mod formed_tests {
+    use crate::solver::Solver;
+
+    /// The DOFs the batched walk forms for the outputs are exactly those an output term reads
+    /// and, as x_k = y_k − Σ l_ik x_i, the rows of a formed column: every one of those is
+    /// formed (closed) and nothing else is (minimal).
+    #[test]
+    fn the_outputs_need_their_dofs_and_the_rows_of_their_columns_alone() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let mut some_closure = false;
+        for path in [
+            "models/hand8_isolator_dva.havoc",
+            "models/tool_hand8.havoc",
+            "tests/fixtures/every_output.havoc",
+            "tests/fixtures/relative.havoc",
+            "tests/fixtures/nodes_only.havoc",
+            "tests/fixtures/tree_37.havoc",
+            "tests/fixtures/bodies.havoc",
+        ] {
+            let model = havoc_model::load_model(&root.join(path), None)
+                .1
+                .expect("the model loads");
+            let solver = Solver::new(&havoc_model::derive(&model), &model.defaults());
+            let (plan, terms) = (solver.plan(), solver.terms());
+            let read: Vec<bool> = (0..plan.n)
+                .map(|k| terms.outputs.iter().any(|&(i, _)| i as usize == k))
+                .collect();
+            let row_of_formed = |i: usize| {
+                (0..plan.n).any(|k| terms.formed[k] && plan.columns[k].iter().any(|c| c.0 == i))
+            };
+            for (k, (&formed, &read)) in terms.formed.iter().zip(&read).enumerate() {
+                assert_eq!(
+                    formed,
+                    read || row_of_formed(k),
+                    "{path}: DOF {k} (permuted)"
+                );
+                some_closure |= formed && !read;
+            }
+            if path.contains("hand8_isolator_dva") {
+                // Its six outputs' DOFs, which are closed already: 6 of 11 formed.
+                assert_eq!(terms.formed.iter().filter(|f| **f).count(), 6);
+            }
+        }
+        assert!(some_closure, "some model forms a DOF no output reads");
     }
 }

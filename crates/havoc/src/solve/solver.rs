@@ -104,8 +104,9 @@ pub enum OutputWalk {
     /// the factor).
     #[default]
     Auto,
-    /// The factor kept for a backward substitution that gives every DOF, the outputs
-    /// combined from them (as the compiled kernels).
+    /// The factor kept for a backward substitution that gives the DOFs the outputs read
+    /// (and those these depend on; the others are not formed, as in the compiled kernels),
+    /// the outputs combined from them.
     KeptFactor,
     /// Each output term's coefficients substituted forward beside the right-hand side as the
     /// walk factors, its value the sum of their products with D⁻¹ L⁻¹ b: no backward pass
