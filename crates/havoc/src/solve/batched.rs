@@ -189,7 +189,12 @@ fn solve_block<S: Simd, const W: usize>(
         }
     });
     let projects = projected.is_some();
-    let mut ok = factor_and_solve(simd, s, a, y, Takes::Outputs, projected, w);
+    // Each walk compiled on its own: the kept factor's without the projection's tests.
+    let mut ok = if projects {
+        factor_and_solve::<S, W, true>(simd, s, a, y, Takes::Outputs, projected, w)
+    } else {
+        factor_and_solve::<S, W, false>(simd, s, a, y, Takes::Outputs, None, w)
+    };
     let infinity = ln::splat(simd, f64::INFINITY);
     let n_out = terms.plain.len();
     let sys = s.system();
@@ -348,7 +353,7 @@ pub(super) enum Takes<'r, S: Simd, const W: usize> {
 /// values end in the projection's sums ([`Projection`]), and the test is that every
 /// value of y and the outputs (tested by the caller) are finite.
 #[inline(always)]
-pub(super) fn factor_and_solve<S: Simd, const W: usize>(
+pub(super) fn factor_and_solve<S: Simd, const W: usize, const PROJECTS: bool>(
     simd: S,
     s: &Solver,
     a: &mut [[CLanes<S>; W]],
@@ -364,9 +369,11 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
     let (program, terms) = (s.program(), s.terms());
     let lanes = &program.lanes;
     // y_k's entry: its own, or its place in the ring.
-    let (keep, mask) = match projected {
-        Some(_) => (false, lanes.vector_ring - 1),
-        None => (true, usize::MAX),
+    debug_assert_eq!(projected.is_some(), PROJECTS, "a projection where it projects");
+    let (keep, mask) = if PROJECTS {
+        (false, lanes.vector_ring - 1)
+    } else {
+        (true, usize::MAX)
     };
     // The projected walk's sums take every scaled y_k.
     let every_dof = every_dof || !keep;
@@ -486,12 +493,14 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
                     scaled = Some(value);
                 }
             }
-            if let Some(projected) = projected.as_mut() {
-                let rows = &lanes.row_of[column..column + 1];
-                project_column(simd, projected, k, rows, &[l], scaled.as_ref(), mask);
-                add_parts(simd, &mut parts, scaled.as_ref());
-            } else if let Some(value) = scaled {
-                y[k] = value;
+            match (projected.as_mut(), scaled) {
+                (Some(projected), _) if PROJECTS => {
+                    let rows = &lanes.row_of[column..column + 1];
+                    project_column(simd, projected, k, rows, &[l], scaled.as_ref(), mask);
+                    add_parts(simd, &mut parts, scaled.as_ref());
+                }
+                (_, Some(value)) => y[k] = value,
+                _ => {}
             }
             continue;
         }
@@ -552,15 +561,17 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize>(
                 scaled = Some(value);
             }
         }
-        if let Some(projected) = projected.as_mut() {
-            let (ls, rows) = (
-                &a[column..column + rows],
-                &lanes.row_of[column..column + rows],
-            );
-            project_column(simd, projected, k, rows, ls, scaled.as_ref(), mask);
-            add_parts(simd, &mut parts, scaled.as_ref());
-        } else if let Some(value) = scaled {
-            y[k] = value;
+        match (projected.as_mut(), scaled) {
+            (Some(projected), _) if PROJECTS => {
+                let (ls, rows) = (
+                    &a[column..column + rows],
+                    &lanes.row_of[column..column + rows],
+                );
+                project_column(simd, projected, k, rows, ls, scaled.as_ref(), mask);
+                add_parts(simd, &mut parts, scaled.as_ref());
+            }
+            (_, Some(value)) => y[k] = value,
+            _ => {}
         }
     }
     debug_assert_eq!(

@@ -172,7 +172,7 @@ fn derived_walk<S: Simd, const W: usize>(simd: S, pass: DerivedPass<'_>) {
         // The pivots' reciprocals as the factorisation formed them, where the derived
         // right-hand sides are solved on the factor too.
         let recips_out = (!pass.derived.is_empty()).then_some(&mut recips[..]);
-        let mut ok = factor_and_solve::<S, W>(
+        let mut ok = factor_and_solve::<S, W, false>(
             simd,
             s,
             &mut a,
