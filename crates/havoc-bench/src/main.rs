@@ -56,7 +56,10 @@ fn time_round_robin(methods: &mut [Method], reps: usize) -> Vec<f64> {
 /// and a name that is not a method is the error.
 fn solvers(quick: bool, only: &[String]) -> Result<Vec<(&'static str, f64)>, String> {
     let points = if quick { 10_000 } else { 100_000 };
-    let reps = if quick { 3 } else { 7 };
+    // The best of 25 (each method's 100,000 points take 1.5 to 16 ms, 1 s in all): a host
+    // whose load comes and goes in bursts reaches every method's unloaded time more surely
+    // than in 7.
+    let reps = if quick { 3 } else { 25 };
     let omegas = grid(points);
     let p = params();
     let prepared = compiled::Prepared::new(&p);

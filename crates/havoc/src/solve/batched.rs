@@ -369,7 +369,11 @@ pub(super) fn factor_and_solve<S: Simd, const W: usize, const PROJECTS: bool>(
     let (program, terms) = (s.program(), s.terms());
     let lanes = &program.lanes;
     // y_k's entry: its own, or its place in the ring.
-    debug_assert_eq!(projected.is_some(), PROJECTS, "a projection where it projects");
+    debug_assert_eq!(
+        projected.is_some(),
+        PROJECTS,
+        "a projection where it projects"
+    );
     let (keep, mask) = if PROJECTS {
         (false, lanes.vector_ring - 1)
     } else {

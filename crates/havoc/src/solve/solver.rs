@@ -101,7 +101,8 @@ pub enum OutputWalk {
     /// kept factor's time a point at 100 DOFs and 0.74–0.78× at 10,000; a tree's (its output's
     /// terms reach the path to the root only) 0.65–0.68× at 100 and 0.57× at 10,000;
     /// hand8_isolator_dva, 11 DOFs and six outputs of one term each, 1.11–1.22× (so it keeps
-    /// the factor).
+    /// the factor), and 1.36–1.38× (best and median of six alternated runs) once the kept
+    /// factor's walk formed only the DOFs the outputs need.
     #[default]
     Auto,
     /// The factor kept for a backward substitution that gives the DOFs the outputs read
