@@ -55,7 +55,9 @@ impl Solver {
         if n_out == 0 || omegas.is_empty() {
             return Ok(());
         }
-        let mut redo = vec![false; omegas.len()];
+        let mut redo = std::mem::take(&mut self.walk_scratch.1);
+        redo.clear();
+        redo.resize(omegas.len(), false);
         let mut kept = self.walk_scratch.0.take();
         let pass = Pass {
             solver: self,
@@ -67,10 +69,15 @@ impl Solver {
         };
         ln::pulp::Arch::new().dispatch(pass);
         self.walk_scratch.0 = kept;
-        for (i, _) in redo.iter().enumerate().filter(|(_, r)| **r) {
-            self.outputs_at(omegas[i], &mut out[i * n_out..(i + 1) * n_out])?;
-        }
-        Ok(())
+        let redone = redo
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| **r)
+            .try_for_each(|(i, _)| {
+                self.outputs_at(omegas[i], &mut out[i * n_out..(i + 1) * n_out])
+            });
+        self.walk_scratch.1 = redo;
+        redone
     }
 }
 

@@ -177,38 +177,73 @@ mod tests {
     use super::*;
 
     /// An interpreter's solver renewed at another parameter set answers as one made there,
-    /// bit for bit (its slots, right-hand side, outputs and pivot floors all re-made).
+    /// bit for bit (its slots, right-hand side, outputs and pivot floors all re-made, and the
+    /// same choice of walk: hand8_isolator_dva keeps its factor, renewed twice at sets of one
+    /// pattern, and a chain's one output is projected).
     #[test]
     fn a_renewed_solver_is_a_new_one() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
-        let model = havoc_model::load_model(&root.join("hand8_isolator_dva.havoc"), None)
-            .1
-            .expect("the model loads");
-        let eqs = havoc_model::derive(&model);
-        let family = Interpreted::new(&eqs);
-        let first = model.defaults();
-        let second: Vec<f64> = first
-            .iter()
-            .enumerate()
-            .map(|(i, v)| v * (1.0 + 0.03 * (i % 5) as f64))
-            .collect();
-        let omegas: Vec<f64> = (1..200)
-            .map(|i| 2.0 * std::f64::consts::PI * i as f64 * 3.7)
-            .collect();
-        let outputs = |solver: &mut Solver| {
-            let mut out =
-                vec![havoc_core::Complex64::new(0.0, 0.0); omegas.len() * solver.n_outputs()];
-            solver
-                .outputs_batched(&omegas, &mut out)
-                .expect("it solves");
-            out
-        };
-        let mut renewed = family.at(&first, &eqs.evaluate(&first));
-        let before = outputs(&mut renewed);
-        family.renew(&mut renewed, &second, &eqs.evaluate(&second));
-        let mut made = family.at(&second, &eqs.evaluate(&second));
-        let after = outputs(&mut renewed);
-        assert_eq!(after, outputs(&mut made));
-        assert_ne!(after, before);
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let mut chain = String::from("model chain {\n    input base: x;\n");
+        for i in 0..50 {
+            chain.push_str(&format!("    param k{i}: stiffness = 2e4 N/m;\n"));
+            chain.push_str(&format!("    mass m{i} = 0.5 kg;\n"));
+            let parent = if i == 0 {
+                "base".into()
+            } else {
+                format!("m{}", i - 1)
+            };
+            chain.push_str(&format!(
+                "    link l{i}: {parent} -- m{i} {{ k = k{i}, c = 15 N*s/m }}\n"
+            ));
+        }
+        chain.push_str("    output T = m49 / base;\n}\n");
+        for (path, projects) in [
+            ("models/hand8_isolator_dva.havoc", false),
+            ("chain.havoc", true),
+        ] {
+            let model = if projects {
+                let mut loader = havoc_model::Loader::new();
+                loader.load_str(path, &chain, None);
+                loader.build("chain").expect("the chain builds")
+            } else {
+                havoc_model::load_model(&root.join(path), None)
+                    .1
+                    .expect("the model loads")
+            };
+            let eqs = havoc_model::derive(&model);
+            let family = Interpreted::new(&eqs);
+            let first = model.defaults();
+            let other = |scale: f64| -> Vec<f64> {
+                first
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| v * (1.0 + scale * (i % 5) as f64))
+                    .collect()
+            };
+            let omegas: Vec<f64> = (1..200)
+                .map(|i| 2.0 * std::f64::consts::PI * i as f64 * 3.7)
+                .collect();
+            let outputs = |solver: &mut Solver| {
+                let mut out =
+                    vec![havoc_core::Complex64::new(0.0, 0.0); omegas.len() * solver.n_outputs()];
+                solver
+                    .outputs_batched(&omegas, &mut out)
+                    .expect("it solves");
+                out
+            };
+            let mut renewed = family.at(&first, &eqs.evaluate(&first));
+            let mut before = outputs(&mut renewed);
+            for scale in [0.03, 0.05] {
+                let values = other(scale);
+                family.renew(&mut renewed, &values, &eqs.evaluate(&values));
+                let mut made = family.at(&values, &eqs.evaluate(&values));
+                assert_eq!(renewed.projects_outputs(), projects, "{path}");
+                assert_eq!(made.projects_outputs(), projects, "{path}");
+                let after = outputs(&mut renewed);
+                assert_eq!(after, outputs(&mut made), "{path}");
+                assert_ne!(after, before, "{path}");
+                before = after;
+            }
+        }
     }
 }

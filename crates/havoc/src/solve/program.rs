@@ -161,6 +161,13 @@ pub(crate) struct SystemTerms {
     /// The output terms' forward substitutions where the batched walk projects its outputs
     /// instead of keeping the factor (see [`Projection`]).
     pub projection: Option<Projection>,
+    /// The allocations of a projection that was not taken, for the next parameter set's.
+    spare_projection: Option<Projection>,
+    /// The limit and the output terms' pattern at which the projection was last not taken:
+    /// its work depends on the pattern alone, so a set of the same pattern (every set of a
+    /// Monte Carlo, mostly) is not tried again (trying took 5 % of an interpreted campaign
+    /// on hand8_isolator_dva).
+    rejected: Option<(usize, TermsPattern)>,
     /// Whether the outputs need DOF k (permuted position) formed: an output term reads it, or
     /// it is a row of a column whose DOF they need, as x_k = y_k − Σ l_ik x_i over the rows i
     /// of column k (ancestors in the elimination tree). The batched walk of the outputs forms
@@ -186,6 +193,8 @@ impl SystemTerms {
             plain: Vec::new(),
             z_stream: Vec::new(),
             projection: None,
+            spare_projection: None,
+            rejected: None,
             formed: Vec::new(),
         };
         terms.fill(plan, program, sys, slot_kmc);
@@ -289,15 +298,62 @@ impl SystemTerms {
             self.projection = None;
             return;
         };
-        let mut projection = self.projection.take().unwrap_or_default();
+        if let Some((at, pattern)) = &self.rejected {
+            if *at == limit && pattern.is_of(self) {
+                if let Some(projection) = self.projection.take() {
+                    self.spare_projection = Some(projection);
+                }
+                return;
+            }
+        }
+        let mut projection = self
+            .projection
+            .take()
+            .or_else(|| self.spare_projection.take())
+            .unwrap_or_default();
         if projection.fill(plan, &program.lanes, self, limit) {
             self.projection = Some(projection);
+            self.rejected = None;
+        } else {
+            self.spare_projection = Some(projection);
+            let mut rejected = self.rejected.take().unwrap_or_default();
+            rejected.0 = limit;
+            rejected.1.record(self);
+            self.rejected = Some(rejected);
         }
     }
 
     /// Output term t's nonzero coefficients.
     pub fn term(&self, t: usize) -> &[(u32, f64)] {
         &self.outputs[self.output_start[t] as usize..self.output_start[t + 1] as usize]
+    }
+}
+
+/// Where each output term's nonzero coefficients are (their permuted positions), which
+/// decides its projection's work.
+#[derive(Clone, Debug, Default)]
+struct TermsPattern {
+    output_start: Vec<u32>,
+    positions: Vec<u32>,
+}
+
+impl TermsPattern {
+    /// `terms`' pattern, in these allocations.
+    fn record(&mut self, terms: &SystemTerms) {
+        self.output_start.clone_from(&terms.output_start);
+        self.positions.clear();
+        self.positions.extend(terms.outputs.iter().map(|&(k, _)| k));
+    }
+
+    /// Whether `terms` have this pattern.
+    fn is_of(&self, terms: &SystemTerms) -> bool {
+        self.output_start == terms.output_start
+            && self.positions.len() == terms.outputs.len()
+            && self
+                .positions
+                .iter()
+                .zip(&terms.outputs)
+                .all(|(&k, &(position, _))| k == position)
     }
 }
 

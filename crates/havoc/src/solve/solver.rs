@@ -150,14 +150,18 @@ impl SystemPlaces {
 /// The batched walk's buffers, typed by the instruction set they were made for, kept between
 /// passes: a Monte Carlo solves one short grid per sample, where allocating and zeroing the
 /// factor's registers cost as much as a tenth of the walk. Every entry is written before it
-/// is read (see the walk's program), so a buffer's old values never reach a result. A clone
-/// starts without one.
+/// is read (see the walk's program), so a buffer's old values never reach a result; beside
+/// them, the flags of the frequencies the scalar path solves again (each set by the walk). A
+/// clone starts without them.
 #[derive(Default)]
-pub(crate) struct WalkScratch(pub(crate) Option<Box<dyn std::any::Any + Send + Sync>>);
+pub(crate) struct WalkScratch(
+    pub(crate) Option<Box<dyn std::any::Any + Send + Sync>>,
+    pub(crate) Vec<bool>,
+);
 
 impl Clone for WalkScratch {
     fn clone(&self) -> WalkScratch {
-        WalkScratch(None)
+        WalkScratch(None, Vec::new())
     }
 }
 
