@@ -47,9 +47,16 @@ impl Solver {
             omegas.len() * n_out,
             "one row of outputs per frequency"
         );
-        if let Some(&w) = omegas.iter().find(|w| !w.is_finite()) {
+        // An exponent of all ones is an infinity or a NaN: or-ed over the grid without an
+        // exit, which the compiler vectorises (a search stops at each element).
+        const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+        let not_finite = omegas
+            .iter()
+            .fold(false, |any, w| any | (w.to_bits() & EXPONENT == EXPONENT));
+        if not_finite {
+            let w = omegas.iter().find(|w| !w.is_finite()).copied();
             return Err(SolveError::NotFinite {
-                freq_hz: w / (2.0 * std::f64::consts::PI),
+                freq_hz: w.unwrap_or(f64::NAN) / (2.0 * std::f64::consts::PI),
             });
         }
         if n_out == 0 || omegas.is_empty() {
@@ -59,23 +66,29 @@ impl Solver {
         redo.clear();
         redo.resize(omegas.len(), false);
         let mut kept = self.walk_scratch.0.take();
+        let mut any_redo = false;
         let pass = Pass {
             solver: self,
             omegas,
             out,
             redo: &mut redo,
+            any_redo: &mut any_redo,
             n_out,
             kept: &mut kept,
         };
         ln::pulp::Arch::new().dispatch(pass);
         self.walk_scratch.0 = kept;
-        let redone = redo
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| **r)
-            .try_for_each(|(i, _)| {
-                self.outputs_at(omegas[i], &mut out[i * n_out..(i + 1) * n_out])
-            });
+        let mut redone = Ok(());
+        // Most calls have no lane to solve again: their flags are not scanned.
+        let flagged = if any_redo { &redo[..] } else { &[] };
+        for (i, &again) in flagged.iter().enumerate() {
+            if again {
+                redone = self.outputs_at(omegas[i], &mut out[i * n_out..(i + 1) * n_out]);
+                if redone.is_err() {
+                    break;
+                }
+            }
+        }
         self.walk_scratch.1 = redo;
         redone
     }
@@ -87,6 +100,8 @@ struct Pass<'a> {
     omegas: &'a [f64],
     out: &'a mut [Complex64],
     redo: &'a mut [bool],
+    /// Whether the walk set some of `redo`.
+    any_redo: &'a mut bool,
     n_out: usize,
     /// The buffers of the solver's last pass, taken and given back.
     kept: &'a mut Option<Box<dyn std::any::Any + Send + Sync>>,
@@ -168,14 +183,14 @@ fn walk<S: Simd, const W: usize>(simd: S, pass: Pass<'_>) {
         .zip(pass.redo.chunks_mut(lanes * W))
     {
         let registers = block_registers::<S, W>(simd, w);
-        solve_block(simd, pass.solver, &mut scratch, registers, out, redo);
+        *pass.any_redo |= solve_block(simd, pass.solver, &mut scratch, registers, out, redo);
     }
     *pass.kept = Some(scratch);
 }
 
 /// The outputs at one block of frequencies into `out` (`redo` set for the lanes the scalar
-/// path must solve); the same arithmetic as the scalar solver ([`factor_and_solve`], then
-/// each output's combination of the DOFs).
+/// path must solve, and whether there is one); the same arithmetic as the scalar solver
+/// ([`factor_and_solve`], then each output's combination of the DOFs).
 #[inline(always)]
 fn solve_block<S: Simd, const W: usize>(
     simd: S,
@@ -184,7 +199,7 @@ fn solve_block<S: Simd, const W: usize>(
     w: [S::f64s; W],
     out: &mut [Complex64],
     redo: &mut [bool],
-) {
+) -> bool {
     let terms = s.terms();
     let Scratch { a, y, z, sums } = scratch;
     let projected = terms.projection.as_ref().map(|projection| {
@@ -302,7 +317,7 @@ fn solve_block<S: Simd, const W: usize>(
         }
         o += 1;
     }
-    mark_redo(simd, &ok, redo);
+    mark_redo(simd, &ok, redo)
 }
 
 /// One block's frequencies `w` (at most `W` registers of lanes, at least one frequency) in
@@ -322,15 +337,23 @@ pub(super) fn block_registers<S: Simd, const W: usize>(simd: S, w: &[f64]) -> [S
 }
 
 /// `redo[f]` set for each frequency of the block whose lane failed a test in `ok` (one mask
-/// per register, `redo` one entry per frequency of the block).
+/// per register, `redo` one entry per frequency of the block), cleared for the others;
+/// whether any is set.
 #[inline(always)]
-pub(super) fn mark_redo<S: Simd, const W: usize>(simd: S, ok: &[S::m64s; W], redo: &mut [bool]) {
+pub(super) fn mark_redo<S: Simd, const W: usize>(
+    simd: S,
+    ok: &[S::m64s; W],
+    redo: &mut [bool],
+) -> bool {
+    let mut any = false;
     for (register, redo) in ok.iter().zip(redo.chunks_mut(S::F64_LANES)) {
         let all = ln::all_lanes(simd, *register);
+        any |= !all;
         for (l, again) in redo.iter_mut().enumerate() {
             *again = !(all || ln::lane_ok(simd, *register, l));
         }
     }
+    any
 }
 
 /// What a caller of [`factor_and_solve`] takes from the walk besides its mask.
