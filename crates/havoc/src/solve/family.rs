@@ -183,28 +183,12 @@ mod tests {
     #[test]
     fn a_renewed_solver_is_a_new_one() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-        let mut chain = String::from("model chain {\n    input base: x;\n");
-        for i in 0..50 {
-            chain.push_str(&format!("    param k{i}: stiffness = 2e4 N/m;\n"));
-            chain.push_str(&format!("    mass m{i} = 0.5 kg;\n"));
-            let parent = if i == 0 {
-                "base".into()
-            } else {
-                format!("m{}", i - 1)
-            };
-            chain.push_str(&format!(
-                "    link l{i}: {parent} -- m{i} {{ k = k{i}, c = 15 N*s/m }}\n"
-            ));
-        }
-        chain.push_str("    output T = m49 / base;\n}\n");
         for (path, projects) in [
             ("models/hand8_isolator_dva.havoc", false),
             ("chain.havoc", true),
         ] {
             let model = if projects {
-                let mut loader = havoc_model::Loader::new();
-                loader.load_str(path, &chain, None);
-                loader.build("chain").expect("the chain builds")
+                crate::solve::test_chain(50)
             } else {
                 havoc_model::load_model(&root.join(path), None)
                     .1

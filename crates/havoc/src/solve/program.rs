@@ -594,22 +594,7 @@ mod tests {
     }
 
     fn chain(n: usize) -> Plan {
-        let mut text = String::from("model chain {\n    input base: x;\n");
-        for i in 0..n {
-            text.push_str(&format!("    mass m{i} = 0.5 kg;\n"));
-        }
-        text.push_str("    link l0: base -- m0 { k = 2e4 N/m, c = 15 N*s/m }\n");
-        for i in 1..n {
-            let parent = i - 1;
-            text.push_str(&format!(
-                "    link l{i}: m{parent} -- m{i} {{ k = 2e4 N/m, c = 15 N*s/m }}\n"
-            ));
-        }
-        text.push_str(&format!("    output T = m{} / base;\n}}\n", n - 1));
-        let mut loader = havoc_model::Loader::new();
-        loader.load_str("chain.havoc", &text, None);
-        let model = loader.build("chain").expect("the chain builds");
-        Plan::for_equations(&havoc_model::derive(&model))
+        Plan::for_equations(&havoc_model::derive(&crate::solve::test_chain(n)))
     }
 
     /// Walks the program's steps as the batched walk does, keeping which plan slot each entry
